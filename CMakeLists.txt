@@ -1,0 +1,49 @@
+cmake_minimum_required(VERSION 3.25)
+project(rstar VERSION 0.1.0 DESCRIPTION "Networked grid path planning with R*" LANGUAGES C CXX)
+
+option(RSTAR_BUILD_TESTS "Build the test suite" ${PROJECT_IS_TOP_LEVEL})
+option(RSTAR_BUILD_BENCHMARKS "Build the Google Benchmark suite" ${PROJECT_IS_TOP_LEVEL})
+option(RSTAR_WERROR "Treat compiler warnings as errors" OFF)
+set(RSTAR_SANITIZE "" CACHE STRING "Sanitizers to build with: '', 'address,undefined' or 'thread'")
+option(RSTAR_NATIVE "Optimise for the building machine (-march=native)" ON)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+include(GNUInstallDirs)
+
+# Project-wide compile flags live on one interface target that every rstar target links privately.
+add_library(rstar_build_flags INTERFACE)
+target_compile_options(rstar_build_flags INTERFACE
+  -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion -Wnon-virtual-dtor
+  # GCC 12 reports false -Wrestrict errors inside libstdc++'s string concatenation at -O3
+  # (GCC PR 105651); the warning stays on for other compilers.
+  $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>
+  $<$<BOOL:${RSTAR_WERROR}>:-Werror>
+  $<$<AND:$<BOOL:${RSTAR_NATIVE}>,$<CONFIG:Release,RelWithDebInfo>>:-march=native>)
+if(RSTAR_SANITIZE)
+  target_compile_options(rstar_build_flags INTERFACE -fsanitize=${RSTAR_SANITIZE} -fno-omit-frame-pointer
+    -fno-sanitize-recover=all)
+  target_link_options(rstar_build_flags INTERFACE -fsanitize=${RSTAR_SANITIZE})
+endif()
+
+find_package(Threads REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+
+add_subdirectory(core)
+find_package(CycloneDDS REQUIRED)
+
+if(RSTAR_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,135 @@
+#pragma once
+// The planner seam: one query in, one result with its telemetry out. The algorithm is chosen once
+// per query; the hot loops behind this seam are templates over flat arrays.
+
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <stop_token>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "rstar/core/cost_model.hpp"
+#include "rstar/core/grid.hpp"
+#include "rstar/core/rstar_params.hpp"
+#include "rstar/core/status.hpp"
+
+namespace rstar::core {
+
+enum class Algorithm : std::uint8_t { astar, wastar, rstar };
+std::string_view to_string(Algorithm a);
+/// Throws std::invalid_argument for anything but "astar", "wastar", "rstar".
+Algorithm parse_algorithm(std::string_view s);
+
+/// Which R*. Both are R*; they differ only where the published algorithm lets the tail grow.
+enum class RStarVariant : std::uint8_t {
+  /// As Likhachev & Stentz publish it: AVOID is a flag on the state. Kept so that experiments
+  /// reproduce the papers; its worst runs are hundreds of times its median.
+  paper,
+  /// AVOID belongs to the edge from the current predecessor (as in SBPL), and successors are
+  /// snapped to a lattice of spacing radius/4 so nearby random successors coincide. The default.
+  tail_safe,
+};
+std::string_view to_string(RStarVariant v);
+RStarVariant parse_rstar_variant(std::string_view s);
+
+/// One planning problem.
+struct Query {
+  Cell start;
+  Cell goal;
+  Algorithm algorithm = Algorithm::rstar;
+  CostModel costs = CostModel::paper();
+  DiagonalRule diagonal = DiagonalRule::no_corner_cutting;
+  /// 0 = the default: 1 for A*, 3 for WA* and R*. Must be ≥ 1 otherwise.
+  double weight = 0;
+  RStarParams rstar;
+  RStarVariant variant = RStarVariant::tail_safe;
+  std::uint64_t seed = 1;
+  /// Keep the states of Γ in the result (for drawing); off by default.
+  bool record_states = false;
+};
+
+/// Every solve's budget and stop (OMPL's termination condition, Nav2's cancel checker).
+struct Budget {
+  std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max();
+  /// Cap on all expansions of the query (for R*: high-level plus local searches).
+  std::uint64_t max_expansions = UINT64_MAX;
+  std::stop_token stop;
+
+  static Budget with_timeout(std::chrono::microseconds timeout, std::stop_token stop = {}) {
+    return {std::chrono::steady_clock::now() + timeout, UINT64_MAX, std::move(stop)};
+  }
+};
+
+/// What a search measured. Filled by the search, copied into replies and records.
+struct Telemetry {
+  /// States held in OPEN and CLOSED at the end, as the seed paper counts them: for A* and WA* the
+  /// cells generated; for R* the states of the sparse graph Γ (local searches excluded).
+  std::uint64_t cells = 0;
+  /// Expansions of the top-level search (for R*: of Γ's states).
+  std::uint64_t expansions = 0;
+  /// R* only: local searches run, those that failed within m (AVOID labels), their total
+  /// expansions, and the most cells any one local search held.
+  std::uint64_t local_searches = 0;
+  std::uint64_t avoid_labels = 0;
+  std::uint64_t local_expansions = 0;
+  std::uint64_t local_peak_cells = 0;
+  std::int64_t time_us = 0;  ///< planning time, steady clock
+  double cost = 0;           ///< path cost in user-facing cost units
+  double length = 0;         ///< straight moves + sqrt(2) · diagonal moves
+  // The parameters actually used.
+  double weight = 1;
+  ResolvedRStarParams rstar;  ///< zero unless the algorithm is R*
+  std::uint64_t seed = 0;
+};
+
+struct PlanResult {
+  Status status = Status::no_path;
+  std::string message;
+  /// Start to goal, consecutive cells 8-adjacent; empty unless status is ok.
+  std::vector<Cell> path;
+  Telemetry telemetry;
+  /// The states of Γ (R* with Query::record_states).
+  std::vector<Cell> states;
+};
+
+/// Length of a path in cell units: straight moves + sqrt(2) · diagonal moves.
+double path_length(const std::vector<Cell>& path);
+/// Empty when the path is a valid 8-connected path from start to goal over free cells that obeys
+/// the diagonal rule; otherwise why not.
+std::string check_path(const Grid& grid, const std::vector<Cell>& path, Cell start, Cell goal,
+                       DiagonalRule rule);
+
+/// One algorithm behind the seam. Implementations own their workspace and reuse it across calls;
+/// a Planner is not thread-safe: give each worker its own.
+class Planner {
+ public:
+  virtual ~Planner() = default;
+  /// The query has been validated (see Engine).
+  virtual PlanResult plan(const Grid& grid, const Query& query, const Budget& budget) = 0;
+};
+
+/// What one worker holds: a planner per algorithm, each with its reusable workspace. Validates
+/// every query, then dispatches once to the chosen algorithm.
+class Engine {
+ public:
+  Engine();
+  ~Engine();
+  Engine(const Engine&) = delete;
+  Engine& operator=(const Engine&) = delete;
+  Engine(Engine&&) noexcept;
+  Engine& operator=(Engine&&) noexcept;
+
+  PlanResult plan(const Grid& grid, const Query& query, const Budget& budget = {});
+
+ private:
+  std::unique_ptr<Planner> astar_;
+  std::unique_ptr<Planner> rstar_;
+};
+
+/// The validation Engine::plan does first: start_invalid / goal_invalid / invalid_params with a
+/// message a person can act on, or ok.
+Status validate(const Grid& grid, const Query& query, std::string* message);
+
+}  // namespace rstar::core

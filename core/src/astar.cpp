@@ -1,0 +1,73 @@
+#include <chrono>
+
+#include "grid_search.hpp"
+#include "planners.hpp"
+
+namespace rstar::core::detail {
+namespace {
+
+class AStarPlanner final : public Planner {
+ public:
+  PlanResult plan(const Grid& grid, const Query& query, const Budget& budget) override {
+    const auto t0 = std::chrono::steady_clock::now();
+    PlanResult result;
+    Telemetry& t = result.telemetry;
+    t.weight = query.algorithm == Algorithm::astar ? 1.0 : (query.weight == 0 ? 3.0 : query.weight);
+    t.seed = query.seed;
+
+    const SearchSetup setup{&grid, query.costs, t.weight};
+    BudgetMeter meter(budget);
+    const std::uint32_t source = grid.raw_index(query.start);
+    const std::uint32_t target = grid.raw_index(query.goal);
+    const SearchOutcome out = with_search_kernel(
+        query.costs, t.weight, query.diagonal, space_, [&]<DiagonalRule kRule>(auto& open) {
+          return weighted_astar<kRule>(setup, space_, open, source, target, UINT64_MAX, meter);
+        });
+    t.expansions = out.expansions;
+    t.cells = out.generated;
+    switch (out.end) {
+      case SearchEnd::found:
+        result.status = Status::ok;
+        path_.clear();
+        path_.push_back(source);
+        append_path(space_, source, target, path_);
+        result.path = to_cells(grid, path_);
+        t.cost = query.costs.to_units(out.cost);
+        t.length = path_length(result.path);
+        break;
+      case SearchEnd::exhausted:
+      case SearchEnd::limit:
+        result.status = Status::no_path;
+        result.message = "the goal is not reachable from the start";
+        break;
+      case SearchEnd::budget:
+        result.status = meter.status();
+        result.message = meter.why();
+        break;
+    }
+    t.time_us =
+        std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - t0)
+            .count();
+    return result;
+  }
+
+ private:
+  GridSearchSpace space_;
+  std::vector<std::uint32_t> path_;
+};
+
+}  // namespace
+
+std::unique_ptr<Planner> make_astar_planner() {
+  return std::make_unique<AStarPlanner>();
+}
+
+std::vector<Cell> to_cells(const Grid& grid, const std::vector<std::uint32_t>& indices) {
+  std::vector<Cell> cells;
+  cells.reserve(indices.size());
+  for (std::uint32_t i : indices)
+    cells.push_back(grid.cell_of_raw(i));
+  return cells;
+}
+
+}  // namespace rstar::core::detail

@@ -1,0 +1,97 @@
+#include <chrono>
+#include <cmath>
+#include <string>
+
+#include "planners.hpp"
+#include "rstar/core/planner.hpp"
+
+namespace rstar::core {
+namespace {
+
+std::string describe(Cell c) {
+  return "(" + std::to_string(c.x) + "," + std::to_string(c.y) + ")";
+}
+
+Status fail(std::string* message, Status status, std::string text) {
+  if (message != nullptr) *message = std::move(text);
+  return status;
+}
+
+}  // namespace
+
+Status validate(const Grid& grid, const Query& q, std::string* message) {
+  if (grid.empty()) return fail(message, Status::invalid_params, "the grid is empty");
+  const std::string size = std::to_string(grid.width()) + "x" + std::to_string(grid.height());
+  if (!grid.in_bounds(q.start)) {
+    return fail(message, Status::start_invalid,
+                "start " + describe(q.start) + " is outside the " + size + " grid");
+  }
+  if (!grid.is_free(q.start)) {
+    return fail(message, Status::start_invalid,
+                "start " + describe(q.start) + " is on a blocked cell");
+  }
+  if (!grid.in_bounds(q.goal)) {
+    return fail(message, Status::goal_invalid,
+                "goal " + describe(q.goal) + " is outside the " + size + " grid");
+  }
+  if (!grid.is_free(q.goal)) {
+    return fail(message, Status::goal_invalid,
+                "goal " + describe(q.goal) + " is on a blocked cell");
+  }
+  const CostModel& c = q.costs;
+  if (c.straight < 1 || c.diagonal < c.straight || c.diagonal > 2 * c.straight || c.scale < 1 ||
+      c.diagonal > 10'000'000) {
+    return fail(message, Status::invalid_params,
+                "cost model " + std::to_string(c.straight) + "/" + std::to_string(c.diagonal) +
+                    " needs 1 <= straight <= diagonal <= 2*straight");
+  }
+  if (!std::isfinite(q.weight) || (q.weight != 0 && (q.weight < 1.0 || q.weight > 1000.0))) {
+    return fail(message, Status::invalid_params,
+                "weight must be 0 (default) or between 1 and 1000");
+  }
+  if (q.algorithm == Algorithm::astar && q.weight != 0 && q.weight != 1.0) {
+    return fail(message, Status::invalid_params, "A* takes no weight; use wastar for weighted A*");
+  }
+  if (q.algorithm == Algorithm::rstar) {
+    const RStarParams& p = q.rstar;
+    if (p.k < 0 || p.k > 100'000)
+      return fail(message, Status::invalid_params, "K must be 0 (bindings) or 1..100000");
+    if (!std::isfinite(p.delta) || p.delta < 0 || p.delta > 1e9) {
+      return fail(message, Status::invalid_params,
+                  "delta must be 0 (bindings) or positive, in cost units");
+    }
+    if (p.m < 0) return fail(message, Status::invalid_params, "m must be 0 (bindings) or positive");
+  }
+  if (message != nullptr) message->clear();
+  return Status::ok;
+}
+
+Engine::Engine() : astar_(detail::make_astar_planner()), rstar_(detail::make_rstar_planner()) {}
+Engine::~Engine() = default;
+Engine::Engine(Engine&&) noexcept = default;
+Engine& Engine::operator=(Engine&&) noexcept = default;
+
+PlanResult Engine::plan(const Grid& grid, const Query& query, const Budget& budget) {
+  const auto t0 = std::chrono::steady_clock::now();
+  PlanResult result;
+  result.status = validate(grid, query, &result.message);
+  if (result.status != Status::ok) return result;
+  if (query.start == query.goal) {
+    result.path = {query.start};
+    result.telemetry.cells = 1;
+    result.telemetry.seed = query.seed;
+    result.telemetry.weight =
+        query.weight == 0 ? (query.algorithm == Algorithm::astar ? 1.0 : 3.0) : query.weight;
+    if (query.algorithm == Algorithm::rstar) {
+      result.telemetry.rstar = resolve_rstar_params(query.rstar, query.weight, 0, query.costs);
+    }
+    result.telemetry.time_us =
+        std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - t0)
+            .count();
+    return result;
+  }
+  Planner& planner = query.algorithm == Algorithm::rstar ? *rstar_ : *astar_;
+  return planner.plan(grid, query, budget);
+}
+
+}  // namespace rstar::core

@@ -1,0 +1,36 @@
+#include "rstar/core/grid.hpp"
+
+#include <stdexcept>
+#include <string>
+
+namespace rstar::core {
+
+Grid::Grid(std::int32_t width, std::int32_t height) : width_(width), height_(height) {
+  if (width < 1 || height < 1 || width > kMaxSide || height > kMaxSide) {
+    throw std::invalid_argument("grid size " + std::to_string(width) + "x" +
+                                std::to_string(height) + " is outside 1.." +
+                                std::to_string(kMaxSide));
+  }
+  cells_.assign(static_cast<std::size_t>(width + 2) * static_cast<std::size_t>(height + 2),
+                kBlocked);
+  for (std::int32_t y = 0; y < height; ++y) {
+    const std::size_t row = raw_index({0, y});
+    std::fill_n(cells_.begin() + static_cast<std::ptrdiff_t>(row), width, kFree);
+  }
+}
+
+void Grid::set_blocked(Cell c, bool blocked) {
+  if (!in_bounds(c)) throw std::out_of_range("cell outside the grid");
+  std::uint8_t& v = cells_[raw_index(c)];
+  const std::uint8_t want = blocked ? kBlocked : kFree;
+  if (v == want) return;
+  blocked_ += blocked ? 1 : static_cast<std::size_t>(-1);
+  v = want;
+}
+
+double Grid::blocked_fraction() const {
+  return cell_count() == 0 ? 0.0
+                           : static_cast<double>(blocked_) / static_cast<double>(cell_count());
+}
+
+}  // namespace rstar::core

@@ -1,0 +1,460 @@
+// R* (Likhachev & Stentz, AAAI 2008) over the padded grid.
+//
+// Γ, the sparse graph, holds the start, the goal once some state comes within Δ of it, and the
+// random successors: K distinct free cells drawn from the midpoint circle of radius Δ/c_hv around
+// each expanded state. An edge of Γ starts with the heuristic as its cost estimate; its real path
+// is found lazily, when its head is selected for expansion, by a weighted A* limited to m
+// expansions. OPEN is ordered by [AVOID, g + w·h]. The search ends when the goal is selected with
+// its path computed.
+//
+// Choices the papers leave open, made here:
+// - A failed limited search sets the edge's estimate to the smallest g + h left in its OPEN (a
+// lower
+//   bound on the real cost, as SBPL does), and the state is re-parented to the predecessor that
+//   minimises g(pred) + estimate, which may be the same one.
+// - A local search that exhausts its OPEN proves its target unreachable from a reachable state, so
+//   (the grid being undirected) from the start: the state is dropped, and a dropped goal is
+//   no_path.
+// - States in CLOSED are neither re-parented nor re-opened (as in the paper and SBPL).
+// - Successors that are already closed are skipped; every other draw adds an edge, so a state
+//   keeps all its predecessors for re-parenting.
+// - Equal keys pop the state with the larger g first.
+// - Completeness: if OPEN runs dry before any expanded state came within Δ of the goal, the goal
+//   is connected to the closed state with the best g + h, so R* finds a path whenever one exists.
+//
+// RStarVariant::paper keeps AVOID as a flag on the state that never clears, as published.
+// RStarVariant::tail_safe, the default, differs in three places, each measured to remove R*'s
+// tail (shared/notes/rstar-cost.md; the benchmarks and the experiment report show it):
+// - AVOID belongs to the edge from the current predecessor, and a state is avoided only when
+//   every one of its predecessor edges has failed: a new or untried predecessor edge makes it
+//   ordinary again and gives it a fresh limited search;
+// - successors snap to a lattice of spacing radius/4 (absolute coordinates), so nearby draws
+//   coincide and Γ stays small in heuristic pockets;
+// - the first exhausted local search has explored the start's whole component: from then on
+//   successors outside it are never drawn, and a goal outside it is no_path at once.
+
+#include <algorithm>
+#include <chrono>
+#include <cstdint>
+#include <vector>
+
+#include "circle.hpp"
+#include "grid_search.hpp"
+#include "planners.hpp"
+#include "rstar/core/rng.hpp"
+
+namespace rstar::core::detail {
+namespace {
+
+constexpr std::uint32_t kNone = UINT32_MAX;
+
+enum class EdgeState : std::uint8_t { untried, failed, computed, unreachable };
+
+struct Edge {
+  std::uint32_t from;
+  std::uint32_t to;
+  std::uint32_t next_in;  ///< next edge into `to`
+  Cost clow;              ///< exact cost once computed, otherwise a lower-bound estimate
+  std::uint32_t path_begin = 0;
+  std::uint32_t path_size = 0;
+  EdgeState state = EdgeState::untried;
+};
+
+struct State {
+  std::uint32_t cell;
+  Cell xy;
+  Cost g = kInfiniteCost;
+  Cost h = 0;        ///< dist(state, goal)
+  Cost h_start = 0;  ///< dist(start, state)
+  std::uint32_t bp = kNone;
+  std::uint32_t first_in = kNone;
+  std::uint32_t version = 0;
+  bool closed = false;
+  bool avoid = false;  ///< RStarVariant::paper's sticky label
+  bool dead = false;
+};
+
+struct OpenEntry {
+  bool avoid;
+  Cost f;
+  Cost g;
+  std::uint32_t state;
+  std::uint32_t version;
+};
+
+struct Later {
+  bool operator()(const OpenEntry& a, const OpenEntry& b) const {
+    if (a.avoid != b.avoid) return a.avoid;
+    if (a.f != b.f) return a.f > b.f;
+    return a.g < b.g;
+  }
+};
+
+class RStarPlanner final : public Planner {
+ public:
+  PlanResult plan(const Grid& grid, const Query& query, const Budget& budget) override {
+    const auto t0 = std::chrono::steady_clock::now();
+    PlanResult result = search(grid, query, budget);
+    result.telemetry.avoid_labels = avoid_labels_;
+    if (query.record_states) {
+      result.states.reserve(states_.size());
+      for (const State& s : states_)
+        result.states.push_back(s.xy);
+    }
+    result.telemetry.time_us =
+        std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - t0)
+            .count();
+    return result;
+  }
+
+ private:
+  PlanResult search(const Grid& grid, const Query& query, const Budget& budget) {
+    PlanResult result;
+    Telemetry& t = result.telemetry;
+    grid_ = &grid;
+    costs_ = query.costs;
+    paper_ = query.variant == RStarVariant::paper;
+    params_ = resolve_rstar_params(query.rstar, query.weight, costs_.dist(query.start, query.goal),
+                                   costs_);
+    t.rstar = params_;
+    t.weight = params_.weight;
+    t.seed = query.seed;
+    weight_ = params_.weight;
+    spacing_ = paper_ ? 1 : std::max(1, params_.radius_cells / 4);
+    if (circle_radius_ != params_.radius_cells) {
+      circle_ = midpoint_circle(params_.radius_cells);
+      circle_radius_ = params_.radius_cells;
+    }
+    begin_query(grid.padded_size());
+    start_xy_ = query.start;
+    goal_xy_ = query.goal;
+    goal_cell_ = grid.raw_index(query.goal);
+    Rng rng(query.seed);
+    BudgetMeter meter(budget);
+    const SearchSetup setup{&grid, costs_, weight_};
+
+    const std::uint32_t start = state_at(grid.raw_index(query.start));
+    states_[start].g = 0;
+    push(start);
+
+    auto finish = [&](Status status, std::string message) {
+      result.status = status;
+      result.message = std::move(message);
+      t.cells = states_.size();
+      return std::move(result);
+    };
+
+    for (bool fallback_done = false;;) {
+      while (!open_.empty()) {
+        std::pop_heap(open_.begin(), open_.end(), Later{});
+        const OpenEntry top = open_.back();
+        open_.pop_back();
+        State& s = states_[top.state];
+        if (top.version != s.version || s.closed || s.dead) continue;
+        if (component_known_ && reach_[s.cell] != query_stamp_) {
+          s.dead = true;
+          continue;
+        }
+        const std::uint32_t id = top.state;
+        if (id != start && edges_[s.bp].state != EdgeState::computed) {
+          // Re-evaluate: find the real path of the edge from the predecessor.
+          Edge& e = edges_[s.bp];
+          const std::uint32_t from_cell = states_[e.from].cell;
+          const std::uint64_t limit =
+              top.avoid ? UINT64_MAX : static_cast<std::uint64_t>(params_.m);
+          const SearchOutcome out = with_search_kernel(
+              costs_, weight_, query.diagonal, local_, [&]<DiagonalRule kRule>(auto& open) {
+                return weighted_astar<kRule>(setup, local_, open, from_cell, s.cell, limit, meter);
+              });
+          ++t.local_searches;
+          t.local_expansions += out.expansions;
+          t.local_peak_cells = std::max<std::uint64_t>(t.local_peak_cells, out.generated);
+          if (out.end == SearchEnd::budget) return finish(meter.status(), meter.why());
+          if (!reevaluate(id, out)) {
+            if (id == goal_id())
+              return finish(Status::no_path, "the goal is not reachable from the start");
+            if (component_known_ && reach_[goal_cell_] != query_stamp_) {
+              return finish(Status::no_path, "the goal is not reachable from the start");
+            }
+          }
+          continue;
+        }
+        if (s.cell == goal_cell_) {
+          result.status = Status::ok;
+          extract(id, start, result);
+          t.cells = states_.size();
+          return result;
+        }
+        ++t.expansions;
+        if (!meter.charge()) return finish(meter.status(), meter.why());
+        expand(id, rng);
+      }
+      // OPEN ran dry before the goal came within Δ of an expanded state (every draw blocked, out of
+      // the grid or closed). Completeness fallback: connect the goal to the closed state with the
+      // best g + h; its local search, unlimited once AVOID, finds the path or proves there is none.
+      if (fallback_done || goal_id() != kNone) break;
+      fallback_done = true;
+      connect_goal();
+    }
+    return finish(Status::no_path, "the goal is not reachable from the start");
+  }
+
+  void connect_goal() {
+    std::uint32_t best = kNone;
+    Cost best_f = kInfiniteCost;
+    for (std::uint32_t i = 0; i < states_.size(); ++i) {
+      const State& s = states_[i];
+      if (s.closed && !s.dead && s.g + s.h < best_f) {
+        best_f = s.g + s.h;
+        best = i;
+      }
+    }
+    if (best == kNone) return;
+    const std::uint32_t goal = state_at(goal_cell_);
+    State& t = states_[goal];
+    const Cost estimate = states_[best].h;
+    edges_.push_back({best, goal, t.first_in, estimate});
+    t.first_in = static_cast<std::uint32_t>(edges_.size() - 1);
+    t.bp = t.first_in;
+    t.g = states_[best].g + estimate;
+    if (paper_ && too_costly(t)) t.avoid = true;
+    push(goal);
+  }
+
+  void begin_query(std::size_t padded_size) {
+    if (cell_stamp_.size() < padded_size) {
+      cell_stamp_.resize(padded_size, 0);
+      cell_state_.resize(padded_size, kNone);
+      mark_.resize(padded_size, 0);
+      reach_.resize(padded_size, 0);
+    }
+    if (query_stamp_ == UINT32_MAX) {
+      std::fill(cell_stamp_.begin(), cell_stamp_.end(), 0);
+      std::fill(reach_.begin(), reach_.end(), 0);
+      query_stamp_ = 0;
+    }
+    ++query_stamp_;
+    component_known_ = false;
+    avoid_labels_ = 0;
+    states_.clear();
+    edges_.clear();
+    paths_.clear();
+    open_.clear();
+  }
+
+  std::uint32_t goal_id() const {
+    return cell_stamp_[goal_cell_] == query_stamp_ ? cell_state_[goal_cell_] : kNone;
+  }
+
+  std::uint32_t state_at(std::uint32_t cell) {
+    if (cell_stamp_[cell] == query_stamp_) return cell_state_[cell];
+    const auto id = static_cast<std::uint32_t>(states_.size());
+    State s;
+    s.cell = cell;
+    s.xy = grid_->cell_of_raw(cell);
+    s.h = costs_.dist(s.xy, goal_xy_);
+    s.h_start = costs_.dist(start_xy_, s.xy);
+    states_.push_back(s);
+    cell_stamp_[cell] = query_stamp_;
+    cell_state_[cell] = id;
+    return id;
+  }
+
+  bool too_costly(const State& s) const {
+    return static_cast<double>(s.g) > weight_ * static_cast<double>(s.h_start);
+  }
+
+  bool avoid(const State& s) const {
+    if (paper_) return s.avoid;
+    return (s.bp != kNone && edges_[s.bp].state == EdgeState::failed) || too_costly(s);
+  }
+
+  void push(std::uint32_t id) {
+    State& s = states_[id];
+    ++s.version;
+    open_.push_back({avoid(s), s.g + weigh(s.h, weight_), s.g, id, s.version});
+    std::push_heap(open_.begin(), open_.end(), Later{});
+  }
+
+  /// Applies a local search's outcome to the state and puts it back into OPEN. False when the
+  /// state has been proved unreachable and dropped.
+  bool reevaluate(std::uint32_t id, const SearchOutcome& out) {
+    State& s = states_[id];
+    Edge& e = edges_[s.bp];
+    switch (out.end) {
+      case SearchEnd::found:
+        e.state = EdgeState::computed;
+        e.clow = out.cost;
+        e.path_begin = static_cast<std::uint32_t>(paths_.size());
+        append_path(local_, states_[e.from].cell, s.cell, paths_);
+        e.path_size = static_cast<std::uint32_t>(paths_.size()) - e.path_begin;
+        break;
+      case SearchEnd::limit:
+        e.state = EdgeState::failed;
+        e.clow = std::max(e.clow, out.open_lower_bound);
+        ++avoid_labels_;
+        break;
+      case SearchEnd::exhausted:
+        e.state = EdgeState::unreachable;
+        s.dead = true;
+        if (!paper_ && !component_known_) learn_component();
+        return false;
+      case SearchEnd::budget:
+        break;
+    }
+    const bool reparent =
+        e.state != EdgeState::computed ||
+        static_cast<double>(states_[e.from].g + e.clow) > weight_ * static_cast<double>(s.h_start);
+    if (reparent) {
+      if (paper_) s.avoid = true;
+      s.bp = best_predecessor(s);
+    }
+    s.g = states_[edges_[s.bp].from].g + edges_[s.bp].clow;
+    push(id);
+    return true;
+  }
+
+  /// The in-edge minimising g(pred) + estimate. In the tail-safe variant an edge whose limited
+  /// search failed is taken only when no untried or computed edge is left: a state is avoided
+  /// only when all its predecessor edges are.
+  std::uint32_t best_predecessor(const State& s) const {
+    std::uint32_t best = kNone;
+    Cost best_g = kInfiniteCost;
+    bool best_failed = true;
+    for (std::uint32_t in = s.first_in; in != kNone; in = edges_[in].next_in) {
+      const Edge& cand = edges_[in];
+      if (cand.state == EdgeState::unreachable) continue;
+      const bool failed = !paper_ && cand.state == EdgeState::failed;
+      const Cost g = states_[cand.from].g + cand.clow;
+      if ((best_failed && !failed) || (failed == best_failed && g < best_g)) {
+        best_g = g;
+        best = in;
+        best_failed = failed;
+      }
+    }
+    return best;  // never kNone while the state has an edge that is not unreachable
+  }
+
+  /// After an exhausted local search from a reachable state, its CLOSED is the start's component.
+  void learn_component() {
+    const SearchNode* nodes = local_.nodes();
+    const std::uint32_t closed = local_.closed_stamp();
+    const std::size_t n = grid_->padded_size();
+    for (std::size_t i = 0; i < n; ++i) {
+      if (nodes[i].stamp == closed) reach_[i] = query_stamp_;
+    }
+    component_known_ = true;
+  }
+
+  std::int32_t snap(std::int32_t v) const {
+    return spacing_ == 1 ? v : ((v + spacing_ / 2) / spacing_) * spacing_;
+  }
+
+  void expand(std::uint32_t id, Rng& rng) {
+    states_[id].closed = true;
+    const Cell c = states_[id].xy;
+    const std::uint32_t self = states_[id].cell;
+    if (++mark_stamp_ == 0) {
+      std::fill(mark_.begin(), mark_.end(), 0);
+      mark_stamp_ = 1;
+    }
+    candidates_.clear();
+    for (const Cell off : circle_) {
+      Cell x{c.x + off.x, c.y + off.y};
+      if (!grid_->in_bounds(x)) continue;
+      x = {snap(x.x), snap(x.y)};
+      if (!grid_->is_free(x)) continue;
+      const std::uint32_t cell = grid_->raw_index(x);
+      if (cell == self || mark_[cell] == mark_stamp_) continue;
+      if (component_known_ && reach_[cell] != query_stamp_) continue;
+      mark_[cell] = mark_stamp_;
+      candidates_.push_back(cell);
+    }
+    const auto n = static_cast<std::uint32_t>(candidates_.size());
+    const std::uint32_t k = std::min<std::uint32_t>(static_cast<std::uint32_t>(params_.k), n);
+    for (std::uint32_t i = 0; i < k; ++i) {
+      std::swap(candidates_[i], candidates_[i + rng.below(n - i)]);
+    }
+    candidates_.resize(k);
+    if (costs_.dist(c, goal_xy_) <= params_.delta && goal_cell_ != self &&
+        std::find(candidates_.begin(), candidates_.end(), goal_cell_) == candidates_.end()) {
+      candidates_.push_back(goal_cell_);
+    }
+
+    const Cost g = states_[id].g;
+    for (const std::uint32_t cell : candidates_) {
+      const std::uint32_t to = state_at(cell);  // may grow states_: no references across it
+      State& t = states_[to];
+      if (t.closed || t.dead) continue;
+      const Cost estimate = costs_.dist(c, t.xy);
+      const auto eid = static_cast<std::uint32_t>(edges_.size());
+      edges_.push_back({id, to, t.first_in, estimate});
+      t.first_in = eid;
+      // A fresh edge replaces a better one whose limited search failed (tail-safe variant).
+      const bool supersedes = !paper_ && t.bp != kNone && edges_[t.bp].state == EdgeState::failed;
+      if (t.bp == kNone || g + estimate < t.g || supersedes) {
+        t.bp = eid;
+        t.g = g + estimate;
+        if (paper_ && too_costly(t)) t.avoid = true;
+        push(to);
+      }
+    }
+  }
+
+  void extract(std::uint32_t goal, std::uint32_t start, PlanResult& result) {
+    chain_.clear();
+    for (std::uint32_t s = goal; s != start; s = edges_[states_[s].bp].from)
+      chain_.push_back(states_[s].bp);
+    cells_.clear();
+    cells_.push_back(states_[start].cell);
+    Cost cost = 0;
+    for (auto it = chain_.rbegin(); it != chain_.rend(); ++it) {
+      const Edge& e = edges_[*it];
+      cells_.insert(cells_.end(), paths_.begin() + e.path_begin,
+                    paths_.begin() + e.path_begin + e.path_size);
+      cost += e.clow;
+    }
+    result.path = to_cells(*grid_, cells_);
+    result.telemetry.cost = costs_.to_units(cost);
+    result.telemetry.length = path_length(result.path);
+  }
+
+  // Per query.
+  const Grid* grid_ = nullptr;
+  CostModel costs_;
+  ResolvedRStarParams params_;
+  double weight_ = 3.0;
+  bool paper_ = false;
+  std::int32_t spacing_ = 1;
+  Cell start_xy_;
+  Cell goal_xy_;
+  std::uint32_t goal_cell_ = 0;
+  std::uint64_t avoid_labels_ = 0;
+  bool component_known_ = false;
+
+  // Reused across queries.
+  GridSearchSpace local_;
+  std::vector<State> states_;
+  std::vector<Edge> edges_;
+  std::vector<std::uint32_t> paths_;
+  std::vector<OpenEntry> open_;
+  std::vector<std::uint32_t> cell_stamp_;
+  std::vector<std::uint32_t> cell_state_;
+  std::vector<std::uint32_t> mark_;
+  std::vector<std::uint32_t> reach_;
+  std::uint32_t query_stamp_ = 0;
+  std::uint32_t mark_stamp_ = 0;
+  std::vector<Cell> circle_;
+  std::int32_t circle_radius_ = -1;
+  std::vector<std::uint32_t> candidates_;
+  std::vector<std::uint32_t> chain_;
+  std::vector<std::uint32_t> cells_;
+};
+
+}  // namespace
+
+std::unique_ptr<Planner> make_rstar_planner() {
+  return std::make_unique<RStarPlanner>();
+}
+
+}  // namespace rstar::core::detail

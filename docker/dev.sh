@@ -1,0 +1,104 @@
+#!/usr/bin/env bash
+# rstar on a Debian bookworm machine, from nothing but the base system.
+#   docker/dev.sh deps    install the Debian packages rstar needs (the Dockerfile runs this too)
+#   docker/dev.sh build   deps + a release build in build/release
+#   docker/dev.sh demo    build + the main job: plan on a Moving AI map and on the seed's testbed
+#   docker/dev.sh test    deps + release and sanitizer builds, every test, the format check
+# Run as root (or with sudo available). Nothing but Debian packages is downloaded.
+set -euo pipefail
+
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+jobs=$(nproc 2>/dev/null || echo 2)
+
+packages=(
+  build-essential cmake ninja-build pkg-config git ca-certificates
+  cyclonedds-dev cyclonedds-tools libprotobuf-dev protobuf-compiler
+  libspdlog-dev libcli11-dev libyaml-cpp-dev nlohmann-json3-dev libstb-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  clang clang-format libclang-rt-14-dev gnuplot-nox iproute2 procps
+)
+
+as_root() {
+  if [ "$(id -u)" -eq 0 ]; then "$@"; else sudo "$@"; fi
+}
+
+deps() {
+  local missing=()
+  for p in "${packages[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+  if [ ${#missing[@]} -eq 0 ]; then
+    echo "dev.sh: all ${#packages[@]} packages present"
+    return
+  fi
+  echo "dev.sh: installing ${missing[*]}"
+  as_root env DEBIAN_FRONTEND=noninteractive apt-get update -qq
+  as_root env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing[@]}"
+}
+
+# configure_build DIR [cmake args...]
+configure_build() {
+  local dir=$1
+  shift
+  cmake -S "$root" -B "$root/$dir" -G Ninja "$@"
+  cmake --build "$root/$dir" -j "$jobs"
+}
+
+build_release() {
+  configure_build build/release -DCMAKE_BUILD_TYPE=Release -DRSTAR_WERROR=ON
+}
+
+demo() {
+  local bin=$root/build/release/client/rstar-client
+  local map=$root/../shared/maps/movingai/street/Berlin_0_512.map
+  local tmp
+  tmp=$(mktemp -d)
+  echo "== R* (bindings) on the seed's testbed: a generated 501x501 rectangle grid"
+  "$bin" generate --type rect --seed 7 --out "$tmp/rect.map"
+  "$bin" plan --local --map "$tmp/rect.map" --start 0,250 --goal 500,250 --algorithm rstar
+  if [ -f "$map" ]; then
+    echo "== A* and R* on Moving AI Berlin_0_512 (octile costs), first 5 problems of its scenario file"
+    "$bin" scen --local --map "$map" --scen "$map.scen" --costs octile --algorithm astar --limit 5
+    "$bin" scen --local --map "$map" --scen "$map.scen" --costs octile --algorithm rstar --limit 5
+  fi
+  rm -rf "$tmp"
+}
+
+format_check() {
+  local files
+  mapfile -t files < <(cd "$root" && git ls-files '*.cpp' '*.hpp' '*.h' '*.cc')
+  if [ ${#files[@]} -gt 0 ]; then
+    (cd "$root" && clang-format --dry-run --Werror "${files[@]}")
+  fi
+  echo "dev.sh: format check passed on ${#files[@]} files"
+}
+
+run_tests() {
+  local dir=$1
+  (cd "$root/$dir" && ctest --output-on-failure -j "$jobs" --timeout 900)
+}
+
+test_all() {
+  if [ -n "${CI:-}" ] && [ ! -d "$root/../shared/maps/movingai" ]; then
+    echo "dev.sh: CI must have ../shared/maps; it is missing" >&2
+    exit 1
+  fi
+  format_check
+  build_release
+  run_tests build/release
+  configure_build build/asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRSTAR_WERROR=ON \
+    -DRSTAR_SANITIZE=address,undefined -DRSTAR_BUILD_BENCHMARKS=OFF -DRSTAR_NATIVE=OFF
+  ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
+    run_tests build/asan
+}
+
+case "${1:-}" in
+  deps) deps ;;
+  build) deps && build_release ;;
+  demo) deps && build_release && demo ;;
+  test) deps && test_all ;;
+  *)
+    sed -n '2,7p' "${BASH_SOURCE[0]}"
+    exit 2
+    ;;
+esac

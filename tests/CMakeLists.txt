@@ -1,0 +1,28 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Where the Moving AI and ROS benchmark maps are; tests that need them skip with a message when
+# the folder is absent (CI always has it).
+set(RSTAR_MAPS_DIR "${PROJECT_SOURCE_DIR}/../shared/maps" CACHE PATH "Benchmark maps folder")
+
+# rstar_add_test(NAME SOURCES... [LIBS libs...])
+function(rstar_add_test name)
+  cmake_parse_arguments(ARG "" "" "LIBS" ${ARGN})
+  add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
+  target_link_libraries(${name} PRIVATE rstar_build_flags rstar_test_support GTest::gtest_main
+    ${ARG_LIBS})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+    PROPERTIES ENVIRONMENT "RSTAR_MAPS_DIR=${RSTAR_MAPS_DIR}"
+      ENVIRONMENT_MODIFICATION
+        "CYCLONEDDS_URI=set:file://${PROJECT_SOURCE_DIR}/idl/cyclonedds-loopback.xml")
+endfunction()
+
+add_library(rstar_test_support STATIC support/test_support.cpp)
+target_include_directories(rstar_test_support PUBLIC support)
+target_link_libraries(rstar_test_support PUBLIC rstar::core GTest::gtest PRIVATE rstar_build_flags)
+
+add_subdirectory(core)
+if(RSTAR_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
+add_subdirectory(io)

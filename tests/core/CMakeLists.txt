@@ -1,0 +1,4 @@
+rstar_add_test(rstar_core_tests
+  test_grid.cpp
+  test_search.cpp
+  test_rstar.cpp)

@@ -1,0 +1,168 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <set>
+
+#include "rstar/core/cost_model.hpp"
+#include "rstar/core/grid.hpp"
+#include "rstar/core/planner.hpp"
+#include "rstar/core/rng.hpp"
+#include "rstar/core/rstar_params.hpp"
+
+namespace rstar::core {
+namespace {
+
+TEST(Grid, StartsFreeWithBlockedBorder) {
+  Grid g(5, 3);
+  EXPECT_EQ(g.width(), 5);
+  EXPECT_EQ(g.height(), 3);
+  EXPECT_EQ(g.cell_count(), 15u);
+  EXPECT_EQ(g.padded_size(), 7u * 5u);
+  EXPECT_EQ(g.blocked_count(), 0u);
+  for (int y = 0; y < 3; ++y) {
+    for (int x = 0; x < 5; ++x)
+      EXPECT_TRUE(g.is_free({x, y}));
+  }
+  EXPECT_FALSE(g.is_free({-1, 0}));
+  EXPECT_FALSE(g.is_free({5, 0}));
+  EXPECT_FALSE(g.is_free({0, 3}));
+  // The border of the padded buffer is blocked, so neighbour loops need no bounds checks.
+  const std::uint8_t* d = g.padded_data();
+  for (std::uint32_t x = 0; x < g.padded_width(); ++x) {
+    EXPECT_EQ(d[x], Grid::kBlocked);
+    EXPECT_EQ(d[4 * g.padded_width() + x], Grid::kBlocked);
+  }
+}
+
+TEST(Grid, IndexRoundTripAndBlockedCount) {
+  Grid g(7, 4);
+  for (int y = 0; y < 4; ++y) {
+    for (int x = 0; x < 7; ++x)
+      EXPECT_EQ(g.cell(g.index({x, y})), (Cell{x, y}));
+  }
+  g.set_blocked({2, 1}, true);
+  g.set_blocked({2, 1}, true);
+  g.set_blocked({3, 3}, true);
+  EXPECT_EQ(g.blocked_count(), 2u);
+  EXPECT_TRUE(g.is_blocked({2, 1}));
+  g.set_blocked({2, 1}, false);
+  EXPECT_EQ(g.blocked_count(), 1u);
+  EXPECT_DOUBLE_EQ(g.blocked_fraction(), 1.0 / 28.0);
+  EXPECT_THROW(g.set_blocked({7, 0}, true), std::out_of_range);
+}
+
+TEST(Grid, RejectsBadSizes) {
+  EXPECT_THROW(Grid(0, 5), std::invalid_argument);
+  EXPECT_THROW(Grid(5, -1), std::invalid_argument);
+  EXPECT_THROW(Grid(Grid::kMaxSide + 1, 1), std::invalid_argument);
+}
+
+TEST(CostModel, OctileMetric) {
+  const CostModel paper = CostModel::paper();
+  EXPECT_EQ(paper.dist({0, 0}, {500, 0}), 5000);
+  EXPECT_EQ(paper.dist({0, 0}, {3, 5}), 3 * 14 + 2 * 10);
+  EXPECT_EQ(paper.dist({3, 5}, {0, 0}), paper.dist({0, 0}, {3, 5}));
+  const CostModel oct = CostModel::octile();
+  EXPECT_NEAR(oct.to_units(oct.dist({0, 0}, {4, 4})), 4 * std::sqrt(2.0), 4e-6);
+  EXPECT_TRUE(oct.is_octile());
+  EXPECT_EQ(oct.name(), "octile");
+  EXPECT_EQ(paper.name(), "10,14");
+}
+
+TEST(CostModel, Parse) {
+  EXPECT_EQ(CostModel::parse("10,14"), CostModel::paper());
+  EXPECT_EQ(CostModel::parse("octile"), CostModel::octile());
+  EXPECT_EQ(CostModel::parse("2,3"), (CostModel{2, 3, 1}));
+  EXPECT_THROW(CostModel::parse("10"), std::invalid_argument);
+  EXPECT_THROW(CostModel::parse("10,x"), std::invalid_argument);
+  EXPECT_THROW(CostModel::parse("10,25"), std::invalid_argument);
+  EXPECT_THROW(CostModel::parse("0,0"), std::invalid_argument);
+}
+
+TEST(Bindings, PaperValuesForDist5000) {
+  const auto p = resolve_rstar_params({}, 0, 5000, CostModel::paper());
+  EXPECT_EQ(p.delta, 500);
+  EXPECT_EQ(p.k, 25);
+  EXPECT_EQ(p.m, 100);
+  EXPECT_EQ(p.radius_cells, 50);
+  EXPECT_DOUBLE_EQ(p.weight, 3.0);
+}
+
+TEST(Bindings, KHasAFloorOfTen) {
+  const auto p = resolve_rstar_params({}, 0, 2000, CostModel::paper());
+  EXPECT_EQ(p.delta, 200);
+  EXPECT_EQ(p.k, 10);  // Δ/20 = 10
+  const auto q = resolve_rstar_params({}, 0, 1000, CostModel::paper());
+  EXPECT_EQ(q.k, 10);  // Δ/20 = 5, floored to 10
+  EXPECT_EQ(q.m, 20);
+}
+
+TEST(Bindings, GivenParametersWinAndFloorsHold) {
+  const auto p = resolve_rstar_params({50, 500, 1000}, 2.0, 5000, CostModel::paper());
+  EXPECT_EQ(p.k, 50);
+  EXPECT_EQ(p.delta, 500);
+  EXPECT_EQ(p.m, 1000);
+  EXPECT_DOUBLE_EQ(p.weight, 2.0);
+  // A short query: Δ = 3 would be under one cell; floors give radius 1, m ≥ radius, K ≤ 4.
+  const auto s = resolve_rstar_params({}, 0, 30, CostModel::paper());
+  EXPECT_EQ(s.delta, 10);
+  EXPECT_EQ(s.radius_cells, 1);
+  EXPECT_EQ(s.k, 4);
+  EXPECT_GE(s.m, 1);
+  // Octile: Δ in cells; the bindings see the same geometry as with 10/14.
+  const auto o =
+      resolve_rstar_params({}, 0, CostModel::octile().dist({0, 0}, {500, 0}), CostModel::octile());
+  EXPECT_EQ(o.radius_cells, 50);
+  EXPECT_EQ(o.k, 25);
+  EXPECT_EQ(o.m, 100);
+}
+
+TEST(Bindings, CircleCellCounts) {
+  EXPECT_EQ(circle_cell_count(1), 4);  // the midpoint circle of radius 1 is the 4 axis cells
+  EXPECT_GT(circle_cell_count(50), 250);
+  EXPECT_LT(circle_cell_count(50), 300);
+}
+
+TEST(Rng, SameOnEveryPlatform) {
+  // Pinned outputs: xoshiro256** seeded by SplitMix64(1). A change here changes every seeded
+  // result rstar has ever published.
+  Rng r(1);
+  const std::uint64_t first = r.next();
+  Rng again(1);
+  EXPECT_EQ(again.next(), first);
+  EXPECT_EQ(first, 0xb3f2af6d0fc710c5ULL);
+  Rng b(42);
+  std::set<std::uint32_t> seen;
+  for (int i = 0; i < 10000; ++i) {
+    const auto v = b.below(10);
+    ASSERT_LT(v, 10u);
+    seen.insert(v);
+  }
+  EXPECT_EQ(seen.size(), 10u);
+  for (int i = 0; i < 1000; ++i) {
+    const auto v = b.between(-3, 3);
+    ASSERT_GE(v, -3);
+    ASSERT_LE(v, 3);
+    const double u = b.uniform();
+    ASSERT_GE(u, 0.0);
+    ASSERT_LT(u, 1.0);
+  }
+}
+
+TEST(Status, Spellings) {
+  EXPECT_EQ(to_string(Status::ok), "ok");
+  EXPECT_EQ(to_string(Status::no_path), "no_path");
+  EXPECT_EQ(to_string(Status::start_invalid), "start_invalid");
+  EXPECT_EQ(to_string(Status::goal_invalid), "goal_invalid");
+  EXPECT_EQ(to_string(Status::timeout), "timeout");
+  EXPECT_EQ(to_string(Status::cancelled), "cancelled");
+  EXPECT_EQ(to_string(Status::invalid_params), "invalid_params");
+  EXPECT_EQ(parse_status("no_path"), Status::no_path);
+  EXPECT_EQ(parse_status("nope"), std::nullopt);
+  EXPECT_EQ(parse_algorithm("wastar"), Algorithm::wastar);
+  EXPECT_THROW(parse_algorithm("dijkstra"), std::invalid_argument);
+  EXPECT_EQ(parse_rstar_variant("paper"), RStarVariant::paper);
+}
+
+}  // namespace
+}  // namespace rstar::core

@@ -1,0 +1,22 @@
+#pragma once
+// Shared test helpers: the benchmark maps folder and a plain Dijkstra oracle written
+// independently of the library's searches.
+
+#include <filesystem>
+#include <optional>
+
+#include "rstar/core/cost_model.hpp"
+#include "rstar/core/grid.hpp"
+
+namespace rstar::test {
+
+/// RSTAR_MAPS_DIR if it names an existing folder, else nullopt. Tests that need the maps call
+/// GTEST_SKIP() with a message when this is empty.
+std::optional<std::filesystem::path> maps_dir();
+
+/// Optimal cost from start to goal by a plain Dijkstra over the 8-connected grid with its own
+/// neighbour rule (no shared code with the library's searches); nullopt when unreachable.
+std::optional<core::Cost> dijkstra_cost(const core::Grid& grid, core::Cell start, core::Cell goal,
+                                        const core::CostModel& costs, core::DiagonalRule rule);
+
+}  // namespace rstar::test
