@@ -74,7 +74,9 @@ Query make_query(const PlannerSpec& p, const Workload& w, const Problem& pr, std
   q.seed = seed;
   q.rstar = p.rstar;
   // SBPL's Δ = 100 cells, in cost units.
-  if (p.sbpl) q.rstar.delta = 100.0 * static_cast<double>(w.costs.straight) / static_cast<double>(w.costs.scale);
+  if (p.sbpl)
+    q.rstar.delta =
+        100.0 * static_cast<double>(w.costs.straight) / static_cast<double>(w.costs.scale);
   return q;
 }
 
@@ -99,7 +101,8 @@ std::vector<std::unique_ptr<Workload>> build_workloads() {
     out.push_back(std::move(w));
   }
   if (!have_maps) {
-    std::fprintf(stderr, "rstar_bench: %s not found; Moving AI workloads left out\n", g_maps.c_str());
+    std::fprintf(stderr, "rstar_bench: %s not found; Moving AI workloads left out\n",
+                 g_maps.c_str());
     return out;
   }
   // Moving AI street maps: the 200 longest problems of each 512² map, costs 10/14 (the paper's).
@@ -110,10 +113,12 @@ std::vector<std::unique_ptr<Workload>> build_workloads() {
     w->costs = CostModel::paper();
     w->grids.push_back(std::make_unique<Grid>(read_movingai_map(path)));
     auto scen = read_movingai_scen(path.string() + ".scen");
-    std::stable_sort(scen.begin(), scen.end(),
-                     [](const auto& a, const auto& b) { return a.optimal_length > b.optimal_length; });
+    std::stable_sort(scen.begin(), scen.end(), [](const auto& a, const auto& b) {
+      return a.optimal_length > b.optimal_length;
+    });
     scen.resize(std::min<std::size_t>(200, scen.size()));
-    for (const auto& p : scen) w->problems.push_back({w->grids.back().get(), p.start, p.goal});
+    for (const auto& p : scen)
+      w->problems.push_back({w->grids.back().get(), p.start, p.goal});
     out.push_back(std::move(w));
   }
   // Berlin's whole scenario file with octile costs: the query set Warthog's figures use.
@@ -140,9 +145,11 @@ double percentile(std::vector<double> v, double q) {
 
 void print_tails(const std::vector<std::unique_ptr<Workload>>& workloads) {
   Engine engine;
-  std::printf("\n## Per-query figures (each query timed alone; R*: %d seeds per query)\n\n", g_seeds);
-  std::printf("| workload | planner | runs | median µs | p95 µs | max µs | mean µs | median vs A* | "
-              "mean expansions | mean cells | mean cost/optimal | failed |\n");
+  std::printf("\n## Per-query figures (each query timed alone; R*: %d seeds per query)\n\n",
+              g_seeds);
+  std::printf(
+      "| workload | planner | runs | median µs | p95 µs | max µs | mean µs | median vs A* | "
+      "mean expansions | mean cells | mean cost/optimal | failed |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const auto& w : workloads) {
     // A*'s optimal cost per problem, and its median time: the baseline of this process.
@@ -181,14 +188,16 @@ void print_tails(const std::vector<std::unique_ptr<Workload>>& workloads) {
         }
       }
       double sum = 0;
-      for (double t : times) sum += t;
+      for (double t : times)
+        sum += t;
       const double median = percentile(times, 0.5);
       if (p.algorithm == Algorithm::astar) astar_median = median;
-      std::printf("| %s | %s | %zu | %.0f | %.0f | %.0f | %.0f | %.2f× | %.0f | %.0f | %.4f | %d |\n",
-                  w->name.c_str(), p.name.c_str(), times.size(), median, percentile(times, 0.95),
-                  percentile(times, 1.0), sum / static_cast<double>(times.size()),
-                  astar_median > 0 ? median / astar_median : 0.0, ok ? expansions / ok : 0.0,
-                  ok ? cells / ok : 0.0, ok ? ratio / ok : 0.0, failed);
+      std::printf(
+          "| %s | %s | %zu | %.0f | %.0f | %.0f | %.0f | %.2f× | %.0f | %.0f | %.4f | %d |\n",
+          w->name.c_str(), p.name.c_str(), times.size(), median, percentile(times, 0.95),
+          percentile(times, 1.0), sum / static_cast<double>(times.size()),
+          astar_median > 0 ? median / astar_median : 0.0, ok ? expansions / ok : 0.0,
+          ok ? cells / ok : 0.0, ok ? ratio / ok : 0.0, failed);
       std::fflush(stdout);
     }
   }
