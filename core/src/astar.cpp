@@ -8,6 +8,8 @@ namespace {
 
 class AStarPlanner final : public Planner {
  public:
+  void prepare(const Grid& grid) override { space_.reserve(grid.padded_size()); }
+
   PlanResult plan(const Grid& grid, const Query& query, const Budget& budget) override {
     const auto t0 = std::chrono::steady_clock::now();
     PlanResult result;

@@ -75,6 +75,8 @@ PlanResult Engine::plan(const Grid& grid, const Query& query, const Budget& budg
   const auto t0 = std::chrono::steady_clock::now();
   PlanResult result;
   result.status = validate(grid, query, &result.message);
+  result.telemetry.seed = query.seed;
+  result.telemetry.weight = query.weight;
   if (result.status != Status::ok) return result;
   if (query.start == query.goal) {
     result.path = {query.start};
@@ -91,6 +93,7 @@ PlanResult Engine::plan(const Grid& grid, const Query& query, const Budget& budg
     return result;
   }
   Planner& planner = query.algorithm == Algorithm::rstar ? *rstar_ : *astar_;
+  planner.prepare(grid);
   return planner.plan(grid, query, budget);
 }
 

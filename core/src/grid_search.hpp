@@ -70,8 +70,11 @@ class GridSearchSpace {
  public:
   /// Starts a new search over a grid of the given padded size; O(1) except when the grid grows
   /// or, once in 2^31 searches, when the stamps wrap.
-  void begin(std::size_t padded_size) {
+  void reserve(std::size_t padded_size) {
     if (nodes_.size() < padded_size) nodes_.resize(padded_size, SearchNode{0, kNoNode, 0});
+  }
+  void begin(std::size_t padded_size) {
+    reserve(padded_size);
     if (generation_ >= std::numeric_limits<std::uint32_t>::max() - 4) {
       for (auto& n : nodes_)
         n.stamp = 0;

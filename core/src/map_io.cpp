@@ -7,7 +7,6 @@
 #include <cmath>
 #include <cstddef>
 #include <fstream>
-#include <limits>
 #include <optional>
 #include <system_error>
 #include <utility>

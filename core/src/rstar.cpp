@@ -92,6 +92,17 @@ struct Later {
 
 class RStarPlanner final : public Planner {
  public:
+  void prepare(const Grid& grid) override {
+    const std::size_t n = grid.padded_size();
+    local_.reserve(n);
+    if (cell_stamp_.size() < n) {
+      cell_stamp_.resize(n, 0);
+      cell_state_.resize(n, kNone);
+      mark_.resize(n, 0);
+      reach_.resize(n, 0);
+    }
+  }
+
   PlanResult plan(const Grid& grid, const Query& query, const Budget& budget) override {
     const auto t0 = std::chrono::steady_clock::now();
     PlanResult result = search(grid, query, budget);
@@ -125,7 +136,7 @@ class RStarPlanner final : public Planner {
       circle_ = midpoint_circle(params_.radius_cells);
       circle_radius_ = params_.radius_cells;
     }
-    begin_query(grid.padded_size());
+    begin_query();
     start_xy_ = query.start;
     goal_xy_ = query.goal;
     goal_cell_ = grid.raw_index(query.goal);
@@ -221,13 +232,7 @@ class RStarPlanner final : public Planner {
     push(goal);
   }
 
-  void begin_query(std::size_t padded_size) {
-    if (cell_stamp_.size() < padded_size) {
-      cell_stamp_.resize(padded_size, 0);
-      cell_state_.resize(padded_size, kNone);
-      mark_.resize(padded_size, 0);
-      reach_.resize(padded_size, 0);
-    }
+  void begin_query() {
     if (query_stamp_ == UINT32_MAX) {
       std::fill(cell_stamp_.begin(), cell_stamp_.end(), 0);
       std::fill(reach_.begin(), reach_.end(), 0);

@@ -362,8 +362,9 @@ TestbedTask generate_testbed(TestbedType type, std::uint64_t seed, const Testbed
   }
   throw std::runtime_error(
       "testbed " + std::string(to_string(type)) + " seed " + std::to_string(seed) +
-      ": no connected start and goal after " + std::to_string(kMaxAttempts) + " attempts (size " +
-      std::to_string(size) + ", min_blocked " + std::to_string(options.min_blocked) + ")");
+      ": no grid reached min_blocked with a connected start and goal in " +
+      std::to_string(kMaxAttempts) + " attempts (size " + std::to_string(size) + ", min_blocked " +
+      std::to_string(options.min_blocked) + ")");
 }
 
 }  // namespace rstar::core

@@ -75,7 +75,7 @@ struct Telemetry {
   std::uint64_t avoid_labels = 0;
   std::uint64_t local_expansions = 0;
   std::uint64_t local_peak_cells = 0;
-  std::int64_t time_us = 0;  ///< planning time, steady clock
+  std::int64_t time_us = 0;  ///< planning time, steady clock (excludes workspace growth)
   double cost = 0;           ///< path cost in user-facing cost units
   double length = 0;         ///< straight moves + sqrt(2) · diagonal moves
   // The parameters actually used.
@@ -106,6 +106,10 @@ std::string check_path(const Grid& grid, const std::vector<Cell>& path, Cell sta
 class Planner {
  public:
   virtual ~Planner() = default;
+  /// Grows the workspace for grids of this size; cheap when it is already large enough. Engine
+  /// calls it before plan(), so that the planning time of a first query excludes the one-time
+  /// cost of touching fresh memory (tens of milliseconds for a 512² grid on a cold worker).
+  virtual void prepare(const Grid& grid) = 0;
   /// The query has been validated (see Engine).
   virtual PlanResult plan(const Grid& grid, const Query& query, const Budget& budget) = 0;
 };

@@ -1,0 +1,46 @@
+#include "cli/input.hpp"
+
+#include <exception>
+#include <stdexcept>
+
+#include "cli/commands.hpp"
+#include "cli/planner_options.hpp"
+
+namespace rstar::cli {
+
+core::Grid load_grid(const std::filesystem::path& file) {
+  try {
+    return core::read_grid(file);
+  } catch (const std::exception& e) {
+    throw InputError("cannot read map '" + file.string() + "': " + e.what());
+  }
+}
+
+std::vector<core::ScenarioProblem> load_scenario(const std::filesystem::path& file) {
+  try {
+    return core::read_movingai_scen(file);
+  } catch (const std::exception& e) {
+    throw InputError("cannot read scenario '" + file.string() + "': " + e.what());
+  }
+}
+
+std::string size_text(const core::Grid& grid) {
+  return std::to_string(grid.width()) + "x" + std::to_string(grid.height());
+}
+
+core::Cell cell_in_grid(const std::string& text, const core::Grid& grid, std::string_view option) {
+  core::Cell cell;
+  try {
+    cell = parse_cell(text);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(std::string(option) + ": " + e.what());
+  }
+  if (!grid.in_bounds(cell)) {
+    throw InputError(std::string(option) + " " + text + " is outside the " + size_text(grid) +
+                     " grid (x in 0.." + std::to_string(grid.width() - 1) + ", y in 0.." +
+                     std::to_string(grid.height() - 1) + ")");
+  }
+  return cell;
+}
+
+}  // namespace rstar::cli

@@ -1,0 +1,104 @@
+#include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
+#include <exception>
+
+#include "cli/commands.hpp"
+#include "cli/input.hpp"
+#include "cli/picture.hpp"
+#include "cli/planner_options.hpp"
+#include "cli/report.hpp"
+#include "cli/run_cli.hpp"
+#include "rstar/core/planner.hpp"
+
+namespace rstar::cli {
+namespace {
+
+std::string check_cell_text(const std::string& text) {
+  try {
+    (void)parse_cell(text);
+    return {};
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+}
+
+}  // namespace
+
+CLI::App* add_plan_command(CLI::App& app, PlanCommand& command) {
+  CLI::App* plan = app.add_subcommand("plan", "Plan one path on a grid map and print the result");
+  add_connection_options(*plan, command.connection);
+  plan->add_option("--map", command.map, "Grid map: a Moving AI .map or a ROS map_server .yaml")
+      ->required()
+      ->check(CLI::ExistingFile);
+  plan->add_option("--start", command.start, "Start cell X,Y (column, row; 0,0 is top left)")
+      ->required()
+      ->type_name("X,Y")
+      ->check(check_cell_text);
+  plan->add_option("--goal", command.goal, "Goal cell X,Y")
+      ->required()
+      ->type_name("X,Y")
+      ->check(check_cell_text);
+  add_planner_options(*plan, command.planner);
+  plan->add_option("--format,-f", command.format, "Output: text (readable) or json")
+      ->check(CLI::IsMember({"text", "json"}))
+      ->capture_default_str();
+  plan->add_option("--png", command.png,
+                   "Also draw the grid, the path, start (green), goal (red) and R*'s states "
+                   "(orange) to this PNG file");
+  plan->footer(
+      "Examples:\n"
+      "  rstar-client plan --local --map ../shared/maps/movingai/street/Berlin_0_512.map \\\n"
+      "      --start 10,10 --goal 500,490\n"
+      "  rstar-client plan --local --map map.yaml --start 20,30 --goal 400,200 -a astar -f json\n"
+      "  rstar-client plan --local --map small.map --start 0,0 --goal 9,9 --png plan.png\n"
+      "\n"
+      "Exit codes: 0 status ok, 1 another planning status (no_path, start_invalid, timeout, ...),\n"
+      "2 bad command line or input file, 3 mode not available (use --local), 4 internal error.");
+  return plan;
+}
+
+int run_plan(const PlanCommand& command, Context& context) {
+  if (const int code = check_connection(command.connection, context.err); code != kExitOk) {
+    return code;
+  }
+  const core::Grid grid = load_grid(command.map);
+  context.log.debug("map {}: {}x{}, {} blocked", command.map, grid.width(), grid.height(),
+                    grid.blocked_count());
+  const core::Cell start = cell_in_grid(command.start, grid, "--start");
+  const core::Cell goal = cell_in_grid(command.goal, grid, "--goal");
+
+  core::Query query = make_query(command.planner, start, goal);
+  query.record_states = !command.png.empty();
+  core::Engine engine;
+  const core::PlanResult result = engine.plan(grid, query, make_budget(command.planner));
+  const std::string path_problem =
+      result.status == core::Status::ok
+          ? core::check_path(grid, result.path, start, goal, query.diagonal)
+          : std::string();
+  context.log.debug("plan: {} in {} us", core::to_string(result.status), result.telemetry.time_us);
+
+  const Answer answer{query, result, path_problem};
+  if (command.format == "json") {
+    write_plan_json(context.out, answer);
+  } else {
+    write_plan_text(context.out, answer);
+  }
+
+  if (!command.png.empty()) {
+    try {
+      draw_plan(grid, start, goal, result).write_png(command.png);
+    } catch (const std::exception& e) {
+      throw InputError(e.what());
+    }
+    context.log.info("wrote {}", command.png);
+  }
+
+  if (!path_problem.empty()) {
+    context.err << "internal error: the planner returned an invalid path: " << path_problem << '\n';
+    return kExitInternal;
+  }
+  return result.status == core::Status::ok ? kExitOk : kExitNotOk;
+}
+
+}  // namespace rstar::cli
