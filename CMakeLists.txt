@@ -41,6 +41,8 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 
 add_subdirectory(core)
+find_package(CycloneDDS REQUIRED)
+add_subdirectory(idl)
 add_subdirectory(client)
 
 if(RSTAR_BUILD_TESTS)

@@ -1,0 +1,72 @@
+#pragma once
+// Conversions between the wire messages (messages.hpp) and core's types, with the checks a
+// server needs before it plans: a hostile message yields a Validation with the wire code to answer
+// with, never a crash or an exception. (The conversions between the generated C structs and the
+// messages are inside the wire library; nothing outside it sees a C sample.)
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+
+#include "rstar/core/grid.hpp"
+#include "rstar/core/planner.hpp"
+#include "rstar/wire/messages.hpp"
+
+namespace rstar::wire {
+
+/// What a server accepts; ServerStatus advertises the same numbers.
+struct Limits {
+  std::uint64_t max_cells = kMaxOccupancyCells;  ///< width × height
+  std::uint32_t max_path_cells = kMaxPathCells;
+};
+
+// ---- Server side: messages to core ----------------------------------------------------------
+
+/// The grid as a core Grid. malformed: a non-positive width or height, data.size() ≠ width ×
+/// height, or a value outside -1..100 (the message names the first such cell); grid_too_large:
+/// a side over core::Grid::kMaxSide or width × height over limits.max_cells; invalid_params: an
+/// occupied_threshold outside 0..100.
+Checked<core::Grid> to_grid(const OccupancyGridMsg& msg, const Limits& limits = {});
+
+/// The request's planning parameters as a core Query (the grid is not looked at).
+/// invalid_params: a weight or delta that is not finite or negative, a negative K or m, a cost
+/// spec outside 1 ≤ straight ≤ diagonal ≤ 2·straight, diagonal ≤ 10⁶. Ranges that depend on the
+/// algorithm are core::validate's (see validate below).
+Checked<core::Query> to_query(const PlanRequestMsg& msg);
+
+/// core::validate() with its outcome as a wire code: start_invalid, goal_invalid, invalid_params,
+/// or ok.
+Validation validate(const core::Grid& grid, const core::Query& query);
+
+/// The server's map store: the grid a reference names, or nullptr when it has none.
+using MapLookup = std::function<std::shared_ptr<const core::Grid>(const MapRefMsg&)>;
+
+/// A request made ready to plan: its grid (inline: to_grid; by reference: lookup, unknown_map
+/// when it finds nothing or there is no lookup), to_query and validate, in that order; the first
+/// problem wins.
+struct PlanJob {
+  std::shared_ptr<const core::Grid> grid;
+  core::Query query;
+};
+Checked<PlanJob> to_job(const PlanRequestMsg& msg, const Limits& limits = {},
+                        const MapLookup& lookup = {});
+
+/// The reply to a request: its ids, the result's status, message, path and telemetry. A path over
+/// limits.max_path_cells is not sent: the reply says grid_too_large and why.
+PlanReplyMsg to_reply(const PlanRequestMsg& request, core::PlanResult result,
+                      const Limits& limits = {});
+/// A reply that carries no plan (busy, malformed, ...).
+PlanReplyMsg to_reply(const Guid& client_id, std::uint64_t request_id, const Validation& problem);
+
+// ---- Client side: core to messages ----------------------------------------------------------
+
+/// The grid as occupancy values: 0 free, 100 blocked, threshold 0 (the default).
+OccupancyGridMsg to_occupancy(const core::Grid& grid);
+
+/// A request for the query on the given grid source; client_id is left zero (RequestWriter fills
+/// it in). Throws std::invalid_argument for a cost model the wire cannot carry (a scale other than
+/// 1 unless octile, or costs beyond int32). record_states is not carried.
+PlanRequestMsg to_request(const core::Query& query, std::variant<OccupancyGridMsg, MapRefMsg> grid,
+                          std::uint64_t request_id, std::uint32_t timeout_ms = 0);
+
+}  // namespace rstar::wire

@@ -1,0 +1,234 @@
+#include "rstar/wire/convert.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include "rstar/core/map_io.hpp"
+
+namespace rstar::wire {
+namespace {
+
+std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+std::string dims(std::int64_t w, std::int64_t h) {
+  return std::to_string(w) + " x " + std::to_string(h);
+}
+
+/// Default occupied threshold (ROS map_server's 0.65).
+constexpr std::int8_t kDefaultThreshold = core::OccupancyOptions{}.occupied_threshold;
+
+}  // namespace
+
+Checked<core::Grid> to_grid(const OccupancyGridMsg& msg, const Limits& limits) {
+  const std::int64_t w = msg.width;
+  const std::int64_t h = msg.height;
+  if (w < 1 || h < 1) {
+    return Validation::fail(StatusCode::malformed,
+                            "grid is " + dims(w, h) + ": width and height must be at least 1");
+  }
+  if (w > core::Grid::kMaxSide || h > core::Grid::kMaxSide) {
+    return Validation::fail(StatusCode::grid_too_large,
+                            "grid is " + dims(w, h) + ": a side may have at most " +
+                                std::to_string(core::Grid::kMaxSide) + " cells");
+  }
+  const auto cells = static_cast<std::uint64_t>(w) * static_cast<std::uint64_t>(h);
+  const std::uint64_t max_cells = std::min<std::uint64_t>(limits.max_cells, kMaxOccupancyCells);
+  if (cells > max_cells) {
+    return Validation::fail(StatusCode::grid_too_large,
+                            "grid is " + dims(w, h) + " = " + std::to_string(cells) +
+                                " cells; this server accepts at most " + std::to_string(max_cells));
+  }
+  if (msg.data.size() != cells) {
+    return Validation::fail(StatusCode::malformed,
+                            "occupancy has " + std::to_string(msg.data.size()) +
+                                " values but width x height = " + dims(w, h) + " = " +
+                                std::to_string(cells));
+  }
+  const std::int8_t threshold = msg.occupied_threshold;
+  if (threshold < 0 || threshold > 100) {
+    return Validation::fail(StatusCode::invalid_params,
+                            "occupied_threshold " + std::to_string(threshold) +
+                                " is outside 1..100 (0 = the default, " +
+                                std::to_string(kDefaultThreshold) + ")");
+  }
+  const auto bad = std::find_if(msg.data.begin(), msg.data.end(),
+                                [](std::int8_t v) { return v < -1 || v > 100; });
+  if (bad != msg.data.end()) {
+    const auto i = static_cast<std::int64_t>(bad - msg.data.begin());
+    return Validation::fail(StatusCode::malformed, "occupancy value " + std::to_string(*bad) +
+                                                       " at cell (" + std::to_string(i % w) + "," +
+                                                       std::to_string(i / w) +
+                                                       ") is outside -1..100 (-1 = unknown)");
+  }
+  core::OccupancyOptions options;
+  if (threshold != 0) options.occupied_threshold = threshold;
+  options.unknown_is_blocked = !msg.unknown_is_free;
+  try {
+    return core::grid_from_occupancy(msg.data, msg.width, msg.height, options);
+  } catch (const std::invalid_argument& e) {
+    return Validation::fail(StatusCode::malformed, e.what());
+  }
+}
+
+Checked<core::Query> to_query(const PlanRequestMsg& msg) {
+  core::Query q;
+  q.start = msg.start;
+  q.goal = msg.goal;
+  q.algorithm = msg.algorithm;
+  q.variant = msg.variant;
+  q.seed = msg.seed;
+  q.diagonal = msg.diagonal;
+  if (!std::isfinite(msg.weight) || msg.weight < 0) {
+    return Validation::fail(StatusCode::invalid_params,
+                            "weight " + num(msg.weight) + " must be 0 (default) or >= 1");
+  }
+  if (!std::isfinite(msg.delta) || msg.delta < 0 || msg.k < 0 || msg.m < 0) {
+    return Validation::fail(StatusCode::invalid_params,
+                            "R* parameters K " + std::to_string(msg.k) + ", delta " +
+                                num(msg.delta) + ", m " + std::to_string(msg.m) +
+                                " must each be 0 (the bindings) or positive");
+  }
+  q.weight = msg.weight;
+  q.rstar = {msg.k, msg.delta, msg.m};
+
+  const CostSpecMsg& c = msg.costs;
+  if (c.octile) {
+    q.costs = core::CostModel::octile();
+  } else if (c.straight == 0 && c.diagonal == 0) {
+    q.costs = core::CostModel::paper();
+  } else {
+    const core::Cost s = c.straight;
+    const core::Cost d = c.diagonal;
+    if (s < 1 || d < s || d > 2 * s || d > 1'000'000) {
+      return Validation::fail(StatusCode::invalid_params,
+                              "costs straight " + std::to_string(s) + ", diagonal " +
+                                  std::to_string(d) +
+                                  ": need 1 <= straight <= diagonal <= 2 * straight, diagonal <= "
+                                  "1000000 (or octile, or both 0 for 10 / 14)");
+    }
+    q.costs = {s, d, 1};
+  }
+  return q;
+}
+
+Validation validate(const core::Grid& grid, const core::Query& query) {
+  std::string message;
+  core::Status status = core::Status::ok;
+  try {
+    status = core::validate(grid, query, &message);
+  } catch (const std::exception& e) {
+    return Validation::fail(StatusCode::internal, std::string("validate: ") + e.what());
+  }
+  if (status == core::Status::ok) return {};
+  if (message.empty()) message = std::string(core::to_string(status));
+  return Validation::fail(to_wire(status), std::move(message));
+}
+
+Checked<PlanJob> to_job(const PlanRequestMsg& msg, const Limits& limits, const MapLookup& lookup) {
+  PlanJob job;
+  if (const auto* inline_grid = std::get_if<OccupancyGridMsg>(&msg.grid)) {
+    auto grid = to_grid(*inline_grid, limits);
+    if (!grid) return grid.problem();
+    job.grid = std::make_shared<const core::Grid>(std::move(grid).value());
+  } else {
+    const auto& ref = std::get<MapRefMsg>(msg.grid);
+    if (lookup) job.grid = lookup(ref);
+    if (!job.grid) {
+      return Validation::fail(
+          StatusCode::unknown_map,
+          "no map '" + ref.map_id + "'" +
+              (ref.version == 0 ? std::string() : " version " + std::to_string(ref.version)) +
+              " on this server");
+    }
+  }
+  auto query = to_query(msg);
+  if (!query) return query.problem();
+  job.query = std::move(query).value();
+  if (Validation v = validate(*job.grid, job.query); !v.ok()) return v;
+  return job;
+}
+
+PlanReplyMsg to_reply(const PlanRequestMsg& request, core::PlanResult result,
+                      const Limits& limits) {
+  PlanReplyMsg reply;
+  reply.client_id = request.client_id;
+  reply.request_id = request.request_id;
+  reply.status = to_wire(result.status);
+  reply.message = std::move(result.message);
+  reply.telemetry = result.telemetry;
+  const std::uint32_t max_path = std::min(limits.max_path_cells, kMaxPathCells);
+  if (result.path.size() > max_path) {
+    reply.status = StatusCode::grid_too_large;
+    reply.message = "the path found has " + std::to_string(result.path.size()) +
+                    " cells; a reply from this server carries at most " + std::to_string(max_path);
+  } else {
+    reply.path = std::move(result.path);
+  }
+  return reply;
+}
+
+PlanReplyMsg to_reply(const Guid& client_id, std::uint64_t request_id, const Validation& problem) {
+  PlanReplyMsg reply;
+  reply.client_id = client_id;
+  reply.request_id = request_id;
+  reply.status = problem.code;
+  reply.message = problem.message;
+  return reply;
+}
+
+OccupancyGridMsg to_occupancy(const core::Grid& grid) {
+  OccupancyGridMsg msg;
+  msg.width = grid.width();
+  msg.height = grid.height();
+  msg.data.resize(grid.cell_count());
+  std::size_t i = 0;
+  for (std::int32_t y = 0; y < grid.height(); ++y) {
+    for (std::int32_t x = 0; x < grid.width(); ++x) {
+      msg.data[i++] = grid.is_blocked({x, y}) ? std::int8_t{100} : std::int8_t{0};
+    }
+  }
+  return msg;
+}
+
+PlanRequestMsg to_request(const core::Query& query, std::variant<OccupancyGridMsg, MapRefMsg> grid,
+                          std::uint64_t request_id, std::uint32_t timeout_ms) {
+  PlanRequestMsg msg;
+  msg.request_id = request_id;
+  msg.grid = std::move(grid);
+  msg.start = query.start;
+  msg.goal = query.goal;
+  msg.algorithm = query.algorithm;
+  msg.weight = query.weight;
+  msg.k = query.rstar.k;
+  msg.delta = query.rstar.delta;
+  msg.m = query.rstar.m;
+  msg.variant = query.variant;
+  msg.seed = query.seed;
+  msg.diagonal = query.diagonal;
+  msg.timeout_ms = timeout_ms;
+  const core::CostModel& c = query.costs;
+  if (c.is_octile()) {
+    msg.costs.octile = true;
+  } else {
+    constexpr core::Cost kMax = std::numeric_limits<std::int32_t>::max();
+    if (c.scale != 1 || c.straight < 1 || c.diagonal < 1 || c.straight > kMax ||
+        c.diagonal > kMax) {
+      throw std::invalid_argument("cost model " + c.name() + " (scale " + std::to_string(c.scale) +
+                                  ") cannot be sent: the wire carries octile or integer costs");
+    }
+    msg.costs.straight = static_cast<std::int32_t>(c.straight);
+    msg.costs.diagonal = static_cast<std::int32_t>(c.diagonal);
+  }
+  return msg;
+}
+
+}  // namespace rstar::wire

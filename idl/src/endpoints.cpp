@@ -1,0 +1,265 @@
+#include "rstar/wire/endpoints.hpp"
+
+#include <algorithm>
+#include <cstring>
+#include <stdexcept>
+#include <type_traits>
+
+#include "c_convert.hpp"
+#include "typed.hpp"
+
+namespace rstar::wire {
+
+namespace qos {
+using namespace std::chrono_literals;
+
+dds::Qos plan_request() {
+  return std::move(dds::Qos().reliable(1s).keep_all().volatile_durability().resource_limits(32));
+}
+dds::Qos plan_reply() {
+  return std::move(dds::Qos().reliable(1s).keep_all().volatile_durability().resource_limits(32));
+}
+dds::Qos cancel() {
+  return std::move(dds::Qos().reliable().keep_all().volatile_durability().resource_limits(64));
+}
+dds::Qos map() {
+  return std::move(dds::Qos().reliable().transient_local().keep_last(1).resource_limits(64, 64, 1));
+}
+dds::Qos server_status() {
+  return std::move(dds::Qos().reliable().transient_local().keep_last(1).liveliness_automatic(
+      kServerStatusLease));
+}
+}  // namespace qos
+
+namespace {
+
+/// Each message's C type, topic and default QoS.
+template <class Msg>
+struct WireOf;
+template <>
+struct WireOf<PlanRequestMsg> {
+  using C = rstar_PlanRequest;
+  static constexpr const char* kTopic = kPlanRequestTopic;
+  static constexpr bool kKeyed = false;
+  static dds::Qos qos() { return qos::plan_request(); }
+};
+template <>
+struct WireOf<PlanReplyMsg> {
+  using C = rstar_PlanReply;
+  static constexpr const char* kTopic = kPlanReplyTopic;
+  static constexpr bool kKeyed = false;
+  static dds::Qos qos() { return qos::plan_reply(); }
+};
+template <>
+struct WireOf<CancelMsg> {
+  using C = rstar_Cancel;
+  static constexpr const char* kTopic = kCancelTopic;
+  static constexpr bool kKeyed = false;
+  static dds::Qos qos() { return qos::cancel(); }
+};
+template <>
+struct WireOf<MapMsg> {
+  using C = rstar_Map;
+  static constexpr const char* kTopic = kMapTopic;
+  static constexpr bool kKeyed = true;
+  static dds::Qos qos() { return qos::map(); }
+};
+template <>
+struct WireOf<ServerStatusMsg> {
+  using C = rstar_ServerStatus;
+  static constexpr const char* kTopic = kServerStatusTopic;
+  static constexpr bool kKeyed = true;
+  static dds::Qos qos() { return qos::server_status(); }
+};
+
+template <class C>
+concept HasClientId = requires(const C& c) {
+  c.client_id;
+};
+
+/// The parent of an endpoint: its own publisher / subscriber when it has partitions.
+const dds::Entity& parent_of(const dds::Entity& own, const dds::Participant& participant) {
+  return own ? own : participant;
+}
+
+}  // namespace
+
+// ---- WriterOf
+// ------------------------------------------------------------------------------------
+
+template <class Msg>
+struct WriterOf<Msg>::Impl {
+  using C = typename WireOf<Msg>::C;
+
+  Impl(const dds::Participant& participant, const EndpointOptions& options)
+      : topic(participant, WireOf<Msg>::kTopic, WireOf<Msg>::qos()),
+        publisher(options.partitions.empty()
+                      ? dds::Entity()
+                      : dds::Publisher(participant, dds::Qos().partitions(options.partitions))),
+        writer(parent_of(publisher, participant), topic,
+               options.qos ? *options.qos : WireOf<Msg>::qos()),
+        guid(writer.guid()) {}
+
+  /// The C sample of msg, borrowing msg's buffers.
+  void fill(const Msg& msg, C& sample) const {
+    to_c(msg, sample);
+    if constexpr (std::is_same_v<Msg, PlanRequestMsg>) {
+      if (std::all_of(msg.client_id.begin(), msg.client_id.end(), [](auto b) { return b == 0; })) {
+        std::memcpy(sample.client_id, guid.data(), guid.size());
+      }
+    }
+  }
+
+  dds::Topic<C> topic;
+  dds::Entity publisher;
+  dds::Writer<C> writer;
+  Guid guid;
+};
+
+template <class Msg>
+WriterOf<Msg>::WriterOf(const dds::Participant& participant, const EndpointOptions& options)
+    : impl_(std::make_unique<Impl>(participant, options)) {}
+template <class Msg>
+WriterOf<Msg>::~WriterOf() = default;
+template <class Msg>
+WriterOf<Msg>::WriterOf(WriterOf&&) noexcept = default;
+template <class Msg>
+WriterOf<Msg>& WriterOf<Msg>::operator=(WriterOf&&) noexcept = default;
+
+template <class Msg>
+void WriterOf<Msg>::write(const Msg& msg) {
+  // No loan: Cyclone 0.10 lends samples only for fixed-size types over shared memory, and these
+  // have sequences. The sample borrows the message's buffers instead, so nothing large is copied
+  // before serialisation.
+  typename Impl::C sample{};
+  impl_->fill(msg, sample);
+  impl_->writer.write(sample);
+}
+
+template <class Msg>
+void WriterOf<Msg>::dispose(const Msg& key) {
+  if constexpr (!WireOf<Msg>::kKeyed) {
+    throw std::logic_error(std::string("dispose on the keyless topic ") + WireOf<Msg>::kTopic);
+  } else {
+    typename Impl::C sample{};
+    impl_->fill(key, sample);
+    impl_->writer.dispose(sample);
+  }
+}
+
+template <class Msg>
+Guid WriterOf<Msg>::guid() const {
+  return impl_->guid;
+}
+
+template <class Msg>
+std::uint32_t WriterOf<Msg>::matched() const {
+  return impl_->writer.matched();
+}
+
+template <class Msg>
+bool WriterOf<Msg>::wait_for_readers(std::uint32_t count, std::chrono::nanoseconds timeout) const {
+  return impl_->writer.wait_for_readers(count, timeout);
+}
+
+// ---- ReaderOf
+// ------------------------------------------------------------------------------------
+
+template <class Msg>
+struct ReaderOf<Msg>::Impl {
+  using C = typename WireOf<Msg>::C;
+
+  Impl(const dds::Participant& participant, const EndpointOptions& options)
+      : client_id(options.client_id),
+        topic(make_topic(participant, client_id)),
+        subscriber(options.partitions.empty()
+                       ? dds::Entity()
+                       : dds::Subscriber(participant, dds::Qos().partitions(options.partitions))),
+        reader(parent_of(subscriber, participant), topic,
+               options.qos ? *options.qos : WireOf<Msg>::qos()) {}
+
+  /// The reader's own topic entity, with the client-id filter set before the reader exists (as
+  /// Cyclone requires). `id` lives in this Impl, which never moves.
+  static dds::Topic<C> make_topic(const dds::Participant& participant,
+                                  const std::optional<Guid>& id) {
+    dds::Topic<C> topic(participant, WireOf<Msg>::kTopic, WireOf<Msg>::qos());
+    if constexpr (HasClientId<C> && !std::is_same_v<Msg, PlanRequestMsg>) {
+      if (id) {
+        dds::check(
+            dds_set_topic_filter_and_arg(topic.handle(), &matches_client, const_cast<Guid*>(&*id)),
+            "dds_set_topic_filter_and_arg");
+      }
+    }
+    return topic;
+  }
+
+  static bool matches_client(const void* sample, void* arg) {
+    if constexpr (HasClientId<C>) {
+      return std::memcmp(static_cast<const C*>(sample)->client_id, arg, sizeof(Guid)) == 0;
+    } else {
+      return true;
+    }
+  }
+
+  std::optional<Guid> client_id;
+  dds::Topic<C> topic;
+  dds::Entity subscriber;
+  dds::Reader<C> reader;
+};
+
+template <class Msg>
+ReaderOf<Msg>::ReaderOf(const dds::Participant& participant, const EndpointOptions& options)
+    : impl_(std::make_unique<Impl>(participant, options)) {}
+template <class Msg>
+ReaderOf<Msg>::~ReaderOf() = default;
+template <class Msg>
+ReaderOf<Msg>::ReaderOf(ReaderOf&&) noexcept = default;
+template <class Msg>
+ReaderOf<Msg>& ReaderOf<Msg>::operator=(ReaderOf&&) noexcept = default;
+
+template <class Msg>
+std::size_t ReaderOf<Msg>::take(std::vector<Received<Msg>>& out, std::size_t max) {
+  const auto loan = impl_->reader.take(max);
+  std::size_t added = 0;
+  for (std::size_t i = 0; i < loan.size(); ++i) {
+    const dds_sample_info_t& info = loan.info(i);
+    // Keyless topics: an invalid sample only says that a writer left; nothing to report.
+    if (!info.valid_data && !WireOf<Msg>::kKeyed) continue;
+    Received<Msg>& r = out.emplace_back();
+    ++added;
+    r.source_time_ns = info.source_timestamp;
+    r.alive = !WireOf<Msg>::kKeyed || info.instance_state == DDS_IST_ALIVE;
+    const Validation v = from_c(loan[i], r.msg);
+    // An invalid sample has only its key set; the rest reads as zero, which is not a problem.
+    if (info.valid_data) r.problem = v;
+  }
+  return added;
+}
+
+template <class Msg>
+const dds::Entity& ReaderOf<Msg>::condition() const {
+  return impl_->reader.condition();
+}
+
+template <class Msg>
+std::uint32_t ReaderOf<Msg>::matched() const {
+  return impl_->reader.matched();
+}
+
+template <class Msg>
+bool ReaderOf<Msg>::wait_for_writers(std::uint32_t count, std::chrono::nanoseconds timeout) const {
+  return impl_->reader.wait_for_writers(count, timeout);
+}
+
+template class WriterOf<PlanRequestMsg>;
+template class ReaderOf<PlanRequestMsg>;
+template class WriterOf<PlanReplyMsg>;
+template class ReaderOf<PlanReplyMsg>;
+template class WriterOf<CancelMsg>;
+template class ReaderOf<CancelMsg>;
+template class WriterOf<MapMsg>;
+template class ReaderOf<MapMsg>;
+template class WriterOf<ServerStatusMsg>;
+template class ReaderOf<ServerStatusMsg>;
+
+}  // namespace rstar::wire

@@ -1,0 +1,14 @@
+# The wire layer's tests. The DDS ones run on real Cyclone DDS over loopback (CYCLONEDDS_URI is
+# set by rstar_add_test); each test uses its own domain id and a partition unique to its process.
+rstar_add_test(wire_convert_test test_convert.cpp LIBS rstar_wire_internal GTest::gmock)
+rstar_add_test(wire_dds_test test_dds.cpp tsan_suppressions.cpp
+  LIBS rstar_wire_internal GTest::gmock Threads::Threads)
+rstar_add_test(wire_endpoints_test test_endpoints.cpp tsan_suppressions.cpp
+  LIBS rstar::wire GTest::gmock Threads::Threads)
+
+# The other process of the cross-process test.
+add_executable(wire_echo_peer echo_peer.cpp tsan_suppressions.cpp)
+target_link_libraries(wire_echo_peer PRIVATE rstar_build_flags rstar::wire)
+add_dependencies(wire_endpoints_test wire_echo_peer)
+target_compile_definitions(wire_endpoints_test PRIVATE
+  RSTAR_WIRE_ECHO_PEER="$<TARGET_FILE:wire_echo_peer>")
