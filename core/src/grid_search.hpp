@@ -24,8 +24,21 @@ class BudgetMeter {
  public:
   explicit BudgetMeter(const Budget& budget) : budget_(budget) {}
 
+  /// A planner's own cap below the budget's: charge() fails with soft_stopped() true, so the
+  /// planner can change strategy; lift it before going on.
+  void set_soft_cap(std::uint64_t cap) { soft_cap_ = cap; }
+  bool soft_stopped() const { return soft_stopped_; }
+  void lift_soft_cap() {
+    soft_cap_ = UINT64_MAX;
+    soft_stopped_ = false;
+  }
+
   /// False when the budget is spent; status() then says why.
   bool charge() {
+    if (used_ >= soft_cap_) {
+      soft_stopped_ = true;
+      return false;
+    }
     if (++used_ > budget_.max_expansions) {
       status_ = Status::timeout;
       why_ = "expansion cap reached";
@@ -55,6 +68,8 @@ class BudgetMeter {
   static constexpr std::uint64_t kCheckEvery = 256;
   const Budget& budget_;
   std::uint64_t used_ = 0;
+  std::uint64_t soft_cap_ = UINT64_MAX;
+  bool soft_stopped_ = false;
   Status status_ = Status::ok;
   const char* why_ = "";
 };

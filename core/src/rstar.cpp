@@ -31,7 +31,12 @@
 // - successors snap to a lattice of spacing radius/4 (absolute coordinates), so nearby draws
 //   coincide and Γ stays small in heuristic pockets;
 // - the first exhausted local search has explored the start's whole component: from then on
-//   successors outside it are never drawn, and a goal outside it is no_path at once.
+//   successors outside it are never drawn, and a goal outside it is no_path at once;
+// - a work cap: once R* has spent as many expansions (high-level and local) as a quarter of the
+//   grid's free cells — a quarter of what A* could ever cost — it finishes with one weighted A*
+//   from start to goal (same w; cost ≤ w · optimal), and says so in the result's message. On the
+//   seed's testbed it never triggers; it bounds the tail on maps where dist(s,g) badly
+//   underestimates the path.
 
 #include <algorithm>
 #include <chrono>
@@ -47,6 +52,8 @@ namespace rstar::core::detail {
 namespace {
 
 constexpr std::uint32_t kNone = UINT32_MAX;
+/// The tail-safe work cap is never below this many expansions, so small grids keep plain R*.
+constexpr std::uint64_t kMinWorkCap = 20'000;
 
 enum class EdgeState : std::uint8_t { untried, failed, computed, unreachable };
 
@@ -142,6 +149,10 @@ class RStarPlanner final : public Planner {
     goal_cell_ = grid.raw_index(query.goal);
     Rng rng(query.seed);
     BudgetMeter meter(budget);
+    // The tail-safe variant's safety net: R* that has spent a quarter of what a full A* could
+    // cost (one expansion per free cell) finishes with a plain weighted A* instead.
+    const std::uint64_t free_cells = grid.cell_count() - grid.blocked_count();
+    if (!paper_) meter.set_soft_cap(std::max<std::uint64_t>(kMinWorkCap, free_cells / 4));
     const SearchSetup setup{&grid, costs_, weight_};
 
     const std::uint32_t start = state_at(grid.raw_index(query.start));
@@ -180,7 +191,10 @@ class RStarPlanner final : public Planner {
           ++t.local_searches;
           t.local_expansions += out.expansions;
           t.local_peak_cells = std::max<std::uint64_t>(t.local_peak_cells, out.generated);
-          if (out.end == SearchEnd::budget) return finish(meter.status(), meter.why());
+          if (out.end == SearchEnd::budget) {
+            if (meter.soft_stopped()) return finish_with_wastar(grid, query, meter, result);
+            return finish(meter.status(), meter.why());
+          }
           if (!reevaluate(id, out)) {
             if (id == goal_id())
               return finish(Status::no_path, "the goal is not reachable from the start");
@@ -197,7 +211,10 @@ class RStarPlanner final : public Planner {
           return result;
         }
         ++t.expansions;
-        if (!meter.charge()) return finish(meter.status(), meter.why());
+        if (!meter.charge()) {
+          if (meter.soft_stopped()) return finish_with_wastar(grid, query, meter, result);
+          return finish(meter.status(), meter.why());
+        }
         expand(id, rng);
       }
       // OPEN ran dry before the goal came within Δ of an expanded state (every draw blocked, out of
@@ -208,6 +225,46 @@ class RStarPlanner final : public Planner {
       connect_goal();
     }
     return finish(Status::no_path, "the goal is not reachable from the start");
+  }
+
+  /// Weighted A* from start to goal with the query's weight, after R* hit its work cap.
+  PlanResult finish_with_wastar(const Grid& grid, const Query& query, BudgetMeter& meter,
+                                PlanResult& result) {
+    Telemetry& t = result.telemetry;
+    t.cells = states_.size();
+    meter.lift_soft_cap();
+    const SearchSetup setup{&grid, costs_, weight_};
+    const std::uint32_t source = grid.raw_index(query.start);
+    const SearchOutcome out = with_search_kernel(
+        costs_, weight_, query.diagonal, local_, [&]<DiagonalRule kRule>(auto& open) {
+          return weighted_astar<kRule>(setup, local_, open, source, goal_cell_, UINT64_MAX, meter);
+        });
+    ++t.local_searches;
+    t.local_expansions += out.expansions;
+    t.local_peak_cells = std::max<std::uint64_t>(t.local_peak_cells, out.generated);
+    switch (out.end) {
+      case SearchEnd::found: {
+        result.status = Status::ok;
+        result.message = "R* reached its work cap; the path was finished by weighted A*";
+        cells_.clear();
+        cells_.push_back(source);
+        append_path(local_, source, goal_cell_, cells_);
+        result.path = to_cells(grid, cells_);
+        t.cost = costs_.to_units(out.cost);
+        t.length = path_length(result.path);
+        return std::move(result);
+      }
+      case SearchEnd::budget:
+        result.status = meter.status();
+        result.message = meter.why();
+        return std::move(result);
+      case SearchEnd::exhausted:
+      case SearchEnd::limit:
+        break;
+    }
+    result.status = Status::no_path;
+    result.message = "the goal is not reachable from the start";
+    return std::move(result);
   }
 
   void connect_goal() {

@@ -177,6 +177,36 @@ TEST_P(RStarVariants, ReportsTheParametersUsed) {
   EXPECT_GT(r.telemetry.local_expansions, 0u);
 }
 
+// Start and goal 20 cells apart across a long wall: dist(s,g) underestimates the path about
+// thirtyfold, Δ = dist/10 is two cells, and R* crawls. The tail-safe variant's work cap hands the
+// query to weighted A*; the paper's variant must still find a path.
+TEST_P(RStarVariants, AWallThatDefeatsTheHeuristic) {
+  Grid g(300, 300);
+  for (int y = 0; y < 290; ++y)
+    g.set_blocked({150, y}, true);
+  const Cell start{140, 10};
+  const Cell goal{160, 10};
+  Engine engine;
+  Query astar;
+  astar.start = start;
+  astar.goal = goal;
+  astar.algorithm = Algorithm::astar;
+  const auto opt = engine.plan(g, astar);
+  ASSERT_EQ(opt.status, Status::ok);
+  const auto r = engine.plan(g, rstar_query(start, goal, GetParam()));
+  ASSERT_EQ(r.status, Status::ok) << r.message;
+  EXPECT_EQ(check_path(g, r.path, start, goal, DiagonalRule::no_corner_cutting), "");
+  if (GetParam() == RStarVariant::tail_safe) {
+    EXPECT_NE(r.message.find("work cap"), std::string::npos) << r.message;
+    EXPECT_LE(r.telemetry.cost, 3.0 * opt.telemetry.cost);
+    // The cap is a quarter of the free cells; the finishing WA* adds its own expansions.
+    EXPECT_LE(r.telemetry.expansions + r.telemetry.local_expansions,
+              (g.cell_count() - g.blocked_count()) / 4 + opt.telemetry.expansions);
+  } else {
+    EXPECT_TRUE(r.message.empty());
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Both, RStarVariants,
                          ::testing::Values(RStarVariant::tail_safe, RStarVariant::paper),
                          [](const auto& p) { return std::string(to_string(p.param)); });
