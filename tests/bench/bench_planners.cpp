@@ -11,6 +11,7 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -172,7 +173,10 @@ void print_tails(const std::vector<std::unique_ptr<Workload>>& workloads) {
           PlanResult r;
           double best = 1e300;
           for (int k = 0; k < repeats; ++k) {
-            r = engine.plan(*w->problems[i].grid, q);
+            // SBPL reports 4 % of its R* runs on Berlin unfinished after 10 s: the same limit
+            // here, counted in the "failed" column.
+            r = engine.plan(*w->problems[i].grid, q,
+                            Budget::with_timeout(std::chrono::seconds(10)));
             best = std::min(best, static_cast<double>(r.telemetry.time_us));
           }
           times.push_back(best);
