@@ -6,7 +6,9 @@
 // Workloads: the seed paper's testbed (rect, tetris, city; 501×501, dist(s,g) = 5000, costs 10/14)
 // and Moving AI street maps (Sturtevant 2012) from ../shared/maps.
 //
-//   rstar_bench [--tails-only | --no-tails] [--seeds N] [--maps DIR] [google benchmark flags]
+//   rstar_bench [--tails-only | --no-tails] [--seeds N] [--maps DIR] [--only SUBSTRING]
+//               [google benchmark flags]
+// --only keeps the (workload, planner) pairs whose "workload/planner" name contains SUBSTRING.
 
 #include <benchmark/benchmark.h>
 
@@ -83,6 +85,16 @@ Query make_query(const PlannerSpec& p, const Workload& w, const Problem& pr, std
 
 std::filesystem::path g_maps = RSTAR_DEFAULT_MAPS_DIR;
 int g_seeds = 5;
+std::vector<std::string> g_only;
+
+bool selected(const std::string& workload, const std::string& planner) {
+  if (g_only.empty()) return true;
+  const std::string name = workload + "/" + planner;
+  for (const auto& o : g_only) {
+    if (name.find(o) != std::string::npos) return true;
+  }
+  return false;
+}
 
 std::vector<std::unique_ptr<Workload>> build_workloads() {
   std::vector<std::unique_ptr<Workload>> out;
@@ -158,6 +170,8 @@ void print_tails(const std::vector<std::unique_ptr<Workload>>& workloads) {
     double astar_median = 0;
     for (const PlannerSpec& p : planners()) {
       if (w->costs.is_octile() && p.algorithm == Algorithm::rstar) continue;
+      // A* always runs: it gives the optimum and the baseline.
+      if (p.algorithm != Algorithm::astar && !selected(w->name, p.name)) continue;
       std::vector<double> times;
       double expansions = 0;
       double cells = 0;
@@ -241,6 +255,8 @@ int main(int argc, char** argv) {
       tails = false;
     } else if (std::strcmp(argv[i], "--seeds") == 0 && i + 1 < argc) {
       g_seeds = std::max(1, std::atoi(argv[++i]));
+    } else if (std::strcmp(argv[i], "--only") == 0 && i + 1 < argc) {
+      g_only.emplace_back(argv[++i]);
     } else if (std::strcmp(argv[i], "--maps") == 0 && i + 1 < argc) {
       g_maps = argv[++i];
     } else {
@@ -253,6 +269,7 @@ int main(int argc, char** argv) {
   for (const auto& w : workloads) {
     for (const PlannerSpec& p : planners()) {
       if (w->costs.is_octile() && p.algorithm == Algorithm::rstar) continue;
+      if (!selected(w->name, p.name)) continue;
       benchmark::RegisterBenchmark((w->name + "/" + p.name).c_str(), run_planner, w.get(), &p)
           ->Unit(benchmark::kMicrosecond)
           ->MinTime(1.0);
