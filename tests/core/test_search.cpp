@@ -138,22 +138,8 @@ TEST(AStar, BudgetAndStop) {
   EXPECT_EQ(engine.plan(g, query({0, 0}, {299, 150})).status, Status::ok);
 }
 
-Grid random_grid(Rng& rng, int w, int h, double density) {
-  Grid g(w, h);
-  for (int y = 0; y < h; ++y) {
-    for (int x = 0; x < w; ++x) {
-      if (rng.uniform() < density) g.set_blocked({x, y}, true);
-    }
-  }
-  return g;
-}
-
-Cell random_free(Rng& rng, const Grid& g) {
-  for (;;) {
-    const Cell c{rng.between(0, g.width() - 1), rng.between(0, g.height() - 1)};
-    if (g.is_free(c)) return c;
-  }
-}
+using test::random_free;
+using test::random_grid;
 
 // A* against the Dijkstra oracle: 10,000 random grids, each under both cost models and both
 // diagonal rules.

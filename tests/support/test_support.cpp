@@ -60,4 +60,21 @@ std::optional<core::Cost> dijkstra_cost(const core::Grid& grid, core::Cell start
   return std::nullopt;
 }
 
+core::Grid random_grid(core::Rng& rng, int width, int height, double density) {
+  core::Grid g(width, height);
+  for (int y = 0; y < height; ++y) {
+    for (int x = 0; x < width; ++x) {
+      if (rng.uniform() < density) g.set_blocked({x, y}, true);
+    }
+  }
+  return g;
+}
+
+core::Cell random_free(core::Rng& rng, const core::Grid& grid) {
+  for (;;) {
+    const core::Cell c{rng.between(0, grid.width() - 1), rng.between(0, grid.height() - 1)};
+    if (grid.is_free(c)) return c;
+  }
+}
+
 }  // namespace rstar::test

@@ -7,6 +7,7 @@
 
 #include "rstar/core/cost_model.hpp"
 #include "rstar/core/grid.hpp"
+#include "rstar/core/rng.hpp"
 
 namespace rstar::test {
 
@@ -18,5 +19,10 @@ std::optional<std::filesystem::path> maps_dir();
 /// neighbour rule (no shared code with the library's searches); nullopt when unreachable.
 std::optional<core::Cost> dijkstra_cost(const core::Grid& grid, core::Cell start, core::Cell goal,
                                         const core::CostModel& costs, core::DiagonalRule rule);
+
+/// A width × height grid whose cells are blocked independently with the given probability.
+core::Grid random_grid(core::Rng& rng, int width, int height, double density);
+/// A uniformly drawn free cell; the grid must have one.
+core::Cell random_free(core::Rng& rng, const core::Grid& grid);
 
 }  // namespace rstar::test
