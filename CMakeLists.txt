@@ -43,6 +43,7 @@ pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 add_subdirectory(core)
 find_package(CycloneDDS REQUIRED)
 add_subdirectory(idl)
+add_subdirectory(server)
 add_subdirectory(client)
 
 if(RSTAR_BUILD_TESTS)

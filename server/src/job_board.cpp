@@ -1,0 +1,166 @@
+#include "job_board.hpp"
+
+#include <algorithm>
+
+namespace rstar::server {
+
+JobBoard::JobBoard(std::size_t capacity) : capacity_(capacity) {}
+
+JobBoard::Push JobBoard::push(JobPtr job) {
+  {
+    std::lock_guard lock(mutex_);
+    if (closed_) return Push::closed;
+    if (running_.contains(job->key)) return Push::duplicate;
+    const auto q = queues_.find(job->key.client_id);
+    if (q != queues_.end() && std::any_of(q->second.begin(), q->second.end(),
+                                          [&](const JobPtr& j) { return j->key == job->key; })) {
+      return Push::duplicate;
+    }
+    if (depth_ >= capacity_) return Push::full;
+    auto& fifo = queues_[job->key.client_id];
+    if (fifo.empty()) rotation_.push_back(job->key.client_id);
+    fifo.push_back(std::move(job));
+    ++depth_;
+  }
+  ready_.notify_one();
+  return Push::queued;
+}
+
+JobPtr JobBoard::pop() {
+  std::unique_lock lock(mutex_);
+  ready_.wait(lock, [&] { return closed_ || (!paused_ && depth_ > 0); });
+  if (closed_) return nullptr;
+  const wire::Guid client = rotation_.front();
+  rotation_.pop_front();
+  auto q = queues_.find(client);
+  JobPtr job = std::move(q->second.front());
+  q->second.pop_front();
+  if (q->second.empty()) {
+    queues_.erase(q);
+  } else {
+    rotation_.push_back(client);  // its next request waits for every other client's turn
+  }
+  --depth_;
+  running_.emplace(job->key, job);
+  return job;
+}
+
+void JobBoard::finish(const Job& job) {
+  std::lock_guard lock(mutex_);
+  running_.erase(job.key);
+}
+
+void JobBoard::unqueue(const JobPtr& job) {
+  const auto q = queues_.find(job->key.client_id);
+  if (q == queues_.end()) return;
+  auto& fifo = q->second;
+  const auto it = std::find(fifo.begin(), fifo.end(), job);
+  if (it == fifo.end()) return;
+  fifo.erase(it);
+  --depth_;
+  if (fifo.empty()) {
+    queues_.erase(q);
+    rotation_.remove(job->key.client_id);
+  }
+}
+
+JobBoard::Cancelled JobBoard::cancel(const JobKey& key) {
+  std::lock_guard lock(mutex_);
+  if (const auto r = running_.find(key); r != running_.end()) {
+    r->second->stop.request_stop();
+    return {Where::running, r->second};
+  }
+  const auto q = queues_.find(key.client_id);
+  if (q == queues_.end()) return {};
+  const auto it = std::find_if(q->second.begin(), q->second.end(),
+                               [&](const JobPtr& j) { return j->key == key; });
+  if (it == q->second.end()) return {};
+  JobPtr job = *it;
+  job->stop.request_stop();
+  unqueue(job);
+  return {Where::queued, std::move(job)};
+}
+
+std::vector<JobPtr> JobBoard::take_expired(Clock::time_point now) {
+  std::lock_guard lock(mutex_);
+  std::vector<JobPtr> expired;
+  for (const auto& [client, fifo] : queues_) {
+    for (const JobPtr& j : fifo) {
+      if (j->deadline <= now) expired.push_back(j);
+    }
+  }
+  for (const JobPtr& j : expired)
+    unqueue(j);
+  return expired;
+}
+
+std::optional<Clock::time_point> JobBoard::next_deadline() const {
+  std::lock_guard lock(mutex_);
+  std::optional<Clock::time_point> next;
+  for (const auto& [client, fifo] : queues_) {
+    for (const JobPtr& j : fifo) {
+      if (!next || j->deadline < *next) next = j->deadline;
+    }
+  }
+  return next;
+}
+
+std::vector<JobPtr> JobBoard::close() {
+  std::vector<JobPtr> queued;
+  {
+    std::lock_guard lock(mutex_);
+    closed_ = true;
+    queued.reserve(depth_);
+    for (auto& [client, fifo] : queues_) {
+      for (JobPtr& j : fifo)
+        queued.push_back(std::move(j));
+    }
+    queues_.clear();
+    rotation_.clear();
+    depth_ = 0;
+  }
+  ready_.notify_all();
+  return queued;
+}
+
+std::vector<JobPtr> JobBoard::running() const {
+  std::lock_guard lock(mutex_);
+  std::vector<JobPtr> jobs;
+  jobs.reserve(running_.size());
+  for (const auto& [key, job] : running_)
+    jobs.push_back(job);
+  return jobs;
+}
+
+void JobBoard::pause(bool paused) {
+  {
+    std::lock_guard lock(mutex_);
+    paused_ = paused;
+  }
+  ready_.notify_all();
+}
+
+bool JobBoard::contains(const JobKey& key) const {
+  std::lock_guard lock(mutex_);
+  if (running_.contains(key)) return true;
+  const auto q = queues_.find(key.client_id);
+  return q != queues_.end() && std::any_of(q->second.begin(), q->second.end(),
+                                           [&](const JobPtr& j) { return j->key == key; });
+}
+
+bool JobBoard::full() const {
+  std::lock_guard lock(mutex_);
+  return depth_ >= capacity_;
+}
+
+std::size_t JobBoard::depth() const {
+  std::lock_guard lock(mutex_);
+  return depth_;
+}
+
+std::size_t JobBoard::in_flight() const {
+  std::lock_guard lock(mutex_);
+  return running_.size();
+}
+
+}  // namespace rstar::server

@@ -1,0 +1,862 @@
+// The server: one DDS thread (takes, validates, enqueues or answers; publishes the status) and a
+// pool of workers (plan with their own Engine, answer). See server.hpp for what it promises.
+
+#include "rstar/server/server.hpp"
+
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <condition_variable>
+#include <deque>
+#include <exception>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <utility>
+#include <vector>
+
+#include "job_board.hpp"
+#include "latency.hpp"
+#include "map_store.hpp"
+#include "rstar/core/planner.hpp"
+#include "rstar/wire/convert.hpp"
+#include "rstar/wire/dds.hpp"
+#include "rstar/wire/endpoints.hpp"
+#include "rstar/wire/messages.hpp"
+
+namespace rstar::server {
+namespace {
+
+using namespace std::chrono_literals;
+using wire::StatusCode;
+using wire::Validation;
+
+std::int64_t micros(Clock::duration d) {
+  return std::chrono::duration_cast<std::chrono::microseconds>(d).count();
+}
+
+std::string host_name() {
+  std::array<char, 256> buf{};
+  if (::gethostname(buf.data(), buf.size() - 1) != 0) return "localhost";
+  return buf.data();
+}
+
+/// The first 8 hex digits of a client id: enough to tell clients apart in a log.
+std::string short_id(const wire::Guid& id) {
+  return wire::to_hex(id).substr(0, 8);
+}
+
+/// A request stub with just the ids, for wire::to_reply.
+wire::PlanRequestMsg ids_of(const JobKey& key) {
+  wire::PlanRequestMsg msg;
+  msg.client_id = key.client_id;
+  msg.request_id = key.request_id;
+  return msg;
+}
+
+/// Cancels for requests the server has not seen (yet): the Cancel topic and the request topic are
+/// not ordered with each other, so a cancel can overtake its request. Remembered for a while,
+/// bounded.
+class Tombstones {
+ public:
+  static constexpr std::size_t kMax = 4096;
+
+  void add(const JobKey& key, Clock::time_point expiry) {
+    if (expiry_.contains(key)) return;
+    while (order_.size() >= kMax)
+      pop_oldest();
+    expiry_.emplace(key, expiry);
+    order_.push_back(key);
+  }
+  /// True (and forgets it) when a cancel for this request arrived before it.
+  bool consume(const JobKey& key, Clock::time_point now) {
+    while (!order_.empty() && expiry_.at(order_.front()) <= now)
+      pop_oldest();
+    return expiry_.erase(key) != 0;  // its order_ entry goes when it reaches the front
+  }
+
+ private:
+  void pop_oldest() {
+    expiry_.erase(order_.front());
+    order_.pop_front();
+  }
+  std::map<JobKey, Clock::time_point> expiry_;
+  std::deque<JobKey> order_;
+};
+
+constexpr std::size_t kRequestBatch = 8;
+
+void check_options(const ServerOptions& o) {
+  auto fail = [](const std::string& what) {
+    throw std::invalid_argument("ServerOptions: " + what);
+  };
+  if (o.queue_capacity == 0) fail("queue_capacity must be at least 1");
+  if (o.workers > 4096) fail("workers " + std::to_string(o.workers) + " is over 4096");
+  if (o.max_cells == 0 || o.max_cells > wire::kMaxOccupancyCells) {
+    fail("max_cells must be 1.." + std::to_string(wire::kMaxOccupancyCells));
+  }
+  if (o.max_path_cells == 0 || o.max_path_cells > wire::kMaxPathCells) {
+    fail("max_path_cells must be 1.." + std::to_string(wire::kMaxPathCells));
+  }
+  if (o.default_timeout_ms == 0) fail("default_timeout_ms must be at least 1");
+  if (o.default_timeout_ms > o.max_timeout_ms) {
+    fail("default_timeout_ms " + std::to_string(o.default_timeout_ms) + " is over max_timeout_ms " +
+         std::to_string(o.max_timeout_ms));
+  }
+  if (o.server_id.size() > wire::kMaxNameLength) {
+    fail("server_id may have at most " + std::to_string(wire::kMaxNameLength) + " characters");
+  }
+  if (o.status_period <= 0ms) fail("status_period must be positive");
+  if (o.shutdown_grace < 0ms) fail("shutdown_grace must not be negative");
+}
+
+}  // namespace
+
+std::string default_server_id() {
+  const std::string pid = "-" + std::to_string(::getpid());
+  return host_name().substr(0, wire::kMaxNameLength - pid.size()) + pid;
+}
+
+const char* version() {
+  return RSTAR_VERSION;
+}
+
+// ---- Impl -----------------------------------------------------------------------------------
+
+class Server::Impl {
+ public:
+  explicit Impl(ServerOptions options)
+      : options_(std::move(options)),
+        limits_{options_.max_cells, options_.max_path_cells},
+        board_(options_.queue_capacity),
+        maps_(limits_) {
+    check_options(options_);
+    if (options_.workers == 0) options_.workers = usable_cores();
+    if (options_.server_id.empty()) options_.server_id = default_server_id();
+    host_ = host_name().substr(0, wire::kMaxHostLength);
+  }
+
+  ~Impl() {
+    request_stop();
+    wait();
+  }
+
+  void start();
+  void request_stop();
+  void wait();
+
+  ServerCounters counters() const;
+  bool wait_until(const std::function<bool(const ServerCounters&)>& condition,
+                  std::chrono::milliseconds timeout) const;
+  const ServerOptions& options() const { return options_; }
+  bool stop_requested() const { return stop_requested_.load(); }
+  void pause_workers(bool paused) { board_.pause(paused); }
+
+ private:
+  enum class Phase { serving, draining, stopping };
+
+  // DDS thread.
+  void run_dds();
+  void take_maps();
+  /// False when there was nothing to take.
+  bool take_requests(Phase phase);
+  void take_cancels();
+  void handle_request(const wire::Received<wire::PlanRequestMsg>& sample, Phase phase);
+  void handle_cancel(const wire::CancelMsg& msg);
+  void expire_queued(Clock::time_point now);
+  void begin_shutdown();
+  void stop_running_for_shutdown();
+  void publish_status();
+  void log_summary(Clock::time_point now);
+
+  // Workers.
+  void run_worker(std::size_t index);
+  wire::PlanReplyMsg plan(core::Engine& engine, Job& job, Clock::time_point started);
+  /// Takes a job off the board; while stopping, wakes the DDS thread to see it.
+  void finished(const Job& job);
+
+  /// Answers without planning (validation failures, busy, shutting down) and counts it.
+  void reject(const JobKey& key, const Validation& problem, std::string_view algorithm = "-");
+  /// Answers a queued job that never ran (cancelled, expired, shutting down).
+  void drop(const Job& job, StatusCode code, std::string message);
+  /// Writes a reply; a failed write (client gone, writes timing out) is logged and counted.
+  void send(wire::PlanReplyMsg& reply);
+
+  ServerOptions options_;
+  wire::Limits limits_;
+  std::string host_;
+
+  // DDS entities; the participant first so it is deleted last.
+  std::optional<wire::dds::Participant> participant_;
+  std::optional<wire::RequestReader> requests_;
+  std::optional<wire::CancelReader> cancels_;
+  std::optional<wire::MapReader> map_reader_;
+  std::optional<wire::ReplyWriter> replies_;
+  std::optional<wire::StatusWriter> status_;
+  std::optional<wire::dds::GuardCondition> wake_;
+
+  JobBoard board_;
+  MapStore maps_;          // DDS thread only
+  Tombstones tombstones_;  // DDS thread only
+  LatencyWindow latency_;
+  std::vector<wire::Received<wire::PlanRequestMsg>> request_batch_;  // DDS thread only
+
+  std::thread dds_thread_;
+  std::vector<std::thread> workers_;
+  std::atomic<bool> started_{false};
+  std::atomic<bool> running_{false};  ///< the threads exist and wake_ may be triggered
+  std::atomic<bool> stop_requested_{false};
+  std::mutex wait_mutex_;
+  /// Bumped and broadcast on every observable change, for wait_until().
+  mutable std::mutex changes_mutex_;
+  mutable std::condition_variable changes_;
+  std::uint64_t change_count_ = 0;
+  void changed() {
+    {
+      std::lock_guard lock(changes_mutex_);
+      ++change_count_;
+    }
+    changes_.notify_all();
+  }
+
+  struct Counters {
+    std::atomic<std::uint64_t> received{0}, replied{0}, served{0}, ok{0}, rejected{0}, busy{0},
+        cancelled{0}, timed_out{0}, internal{0}, reply_failures{0}, cancels{0};
+  } counters_;
+  // For the periodic summary (DDS thread only).
+  Clock::time_point last_summary_{};
+  std::uint64_t served_at_last_summary_ = 0;
+  std::uint64_t busy_at_last_summary_ = 0;
+};
+
+void Server::Impl::start() {
+  if (started_.exchange(true)) throw std::logic_error("Server::start called twice");
+  wire::EndpointOptions where;
+  where.partitions = options_.partitions;
+  participant_.emplace(options_.domain);
+  // The ReplyWriter before the RequestReader, so a client that matched our reader can be
+  // answered.
+  replies_.emplace(*participant_, where);
+  status_.emplace(*participant_, where);
+  map_reader_.emplace(*participant_, where);
+  cancels_.emplace(*participant_, where);
+  requests_.emplace(*participant_, where);
+  wake_.emplace(*participant_);
+
+  // Maps already published (transient-local) are held before the first request is looked at.
+  take_maps();
+  publish_status();
+  last_summary_ = Clock::now();
+
+  try {
+    workers_.reserve(options_.workers);
+    for (std::size_t i = 0; i < options_.workers; ++i) {
+      workers_.emplace_back([this, i] { run_worker(i); });
+    }
+    // From here request_stop() may trigger wake_; before, the DDS thread's first round sees the
+    // stop flag.
+    running_ = true;
+    dds_thread_ = std::thread([this] { run_dds(); });
+  } catch (...) {
+    running_ = false;
+    board_.close();
+    for (std::thread& w : workers_)
+      w.join();
+    workers_.clear();
+    throw;
+  }
+  spdlog::info(
+      "rstar-server {} '{}' on domain {}{}: {} workers, queue {}, max {} cells, max path {} "
+      "cells, timeout {} ms default / {} ms max",
+      version(), options_.server_id, participant_->domain_id(),
+      options_.partitions.empty() ? std::string()
+                                  : " partition " + options_.partitions.front() +
+                                        (options_.partitions.size() > 1 ? ",..." : ""),
+      options_.workers, options_.queue_capacity, options_.max_cells, options_.max_path_cells,
+      options_.default_timeout_ms, options_.max_timeout_ms);
+}
+
+void Server::Impl::request_stop() {
+  if (stop_requested_.exchange(true)) return;
+  if (!running_.load()) return;
+  spdlog::info("stopping: answering queued requests shutting_down, {} ms grace for running ones",
+               options_.shutdown_grace.count());
+  try {
+    wake_->trigger();
+  } catch (const std::exception& e) {
+    spdlog::error("could not wake the DDS thread: {}", e.what());
+  }
+}
+
+void Server::Impl::wait() {
+  std::lock_guard lock(wait_mutex_);
+  if (dds_thread_.joinable()) dds_thread_.join();
+}
+
+ServerCounters Server::Impl::counters() const {
+  ServerCounters c;
+  c.received = counters_.received.load();
+  c.replied = counters_.replied.load();
+  c.served = counters_.served.load();
+  c.ok = counters_.ok.load();
+  c.rejected = counters_.rejected.load();
+  c.busy = counters_.busy.load();
+  c.cancelled = counters_.cancelled.load();
+  c.timed_out = counters_.timed_out.load();
+  c.internal = counters_.internal.load();
+  c.reply_failures = counters_.reply_failures.load();
+  c.cancels = counters_.cancels.load();
+  c.maps = maps_.size();
+  c.queue_depth = board_.depth();
+  c.in_flight = board_.in_flight();
+  return c;
+}
+
+bool Server::Impl::wait_until(const std::function<bool(const ServerCounters&)>& condition,
+                              std::chrono::milliseconds timeout) const {
+  const auto deadline = Clock::now() + timeout;
+  std::unique_lock lock(changes_mutex_);
+  for (;;) {
+    const std::uint64_t seen = change_count_;
+    lock.unlock();  // counters() takes the board's lock: never both at once
+    if (condition(counters())) return true;
+    lock.lock();
+    if (!changes_.wait_until(lock, deadline, [&] { return change_count_ != seen; })) {
+      lock.unlock();
+      return condition(counters());
+    }
+  }
+}
+
+// ---- The DDS thread -------------------------------------------------------------------------
+
+void Server::Impl::run_dds() {
+  constexpr std::intptr_t kRequests = 1, kCancels = 2, kMaps = 3, kWake = 4;
+  std::optional<wire::dds::WaitSet> waitset;
+  try {
+    waitset.emplace(*participant_);
+    waitset->attach(requests_->condition(), kRequests);
+    waitset->attach(cancels_->condition(), kCancels);
+    waitset->attach(map_reader_->condition(), kMaps);
+    waitset->attach(*wake_, kWake);
+  } catch (const std::exception& e) {
+    // Without a waitset the server cannot serve: stop, still answering whatever can be answered.
+    spdlog::critical("DDS waitset: {}; stopping", e.what());
+    stop_requested_ = true;
+  }
+
+  Phase phase = Phase::serving;
+  Clock::time_point grace_end{};
+  bool grace_over = false;
+  auto next_status = Clock::now() + options_.status_period;
+  std::array<std::intptr_t, 8> fired{};
+  int consecutive_errors = 0;
+
+  while (phase != Phase::stopping) {
+    try {
+      auto wake_at = next_status;
+      if (const auto d = board_.next_deadline()) wake_at = std::min(wake_at, *d);
+      if (phase == Phase::draining && !grace_over) wake_at = std::min(wake_at, grace_end);
+      if (phase == Phase::serving && stop_requested_.load()) wake_at = Clock::now();
+      const auto timeout = std::max<Clock::duration>(wake_at - Clock::now(), Clock::duration{0});
+      if (waitset) {
+        waitset->wait(fired, timeout);
+      } else {
+        std::this_thread::sleep_for(std::min<Clock::duration>(timeout, 100ms));
+      }
+      // Cleared before the state is read: a trigger after this point wakes the next wait.
+      wake_->clear();
+
+      if (phase == Phase::serving && stop_requested_.load()) {
+        begin_shutdown();
+        phase = Phase::draining;
+        grace_end = Clock::now() + options_.shutdown_grace;
+      }
+      take_maps();
+      // Requests before cancels: a cancel taken in the same round finds its request queued.
+      // Bounded, so that cancels, expiry and the status keep their turn under a flood.
+      for (int rounds = 0; rounds < 32 && take_requests(phase); ++rounds) {
+      }
+      take_cancels();
+      const auto now = Clock::now();
+      expire_queued(now);
+      if (now >= next_status) {
+        publish_status();
+        log_summary(now);
+        next_status = std::max(next_status + options_.status_period, now);
+      }
+      if (phase == Phase::draining) {
+        if (!grace_over && now >= grace_end) {
+          grace_over = true;
+          stop_running_for_shutdown();
+        }
+        if (board_.in_flight() == 0) phase = Phase::stopping;
+      }
+      consecutive_errors = 0;
+    } catch (const std::exception& e) {
+      spdlog::error("DDS loop: {}", e.what());
+      if (++consecutive_errors > 3) std::this_thread::sleep_for(10ms * consecutive_errors);
+    } catch (...) {
+      spdlog::error("DDS loop: unknown exception");
+      if (++consecutive_errors > 3) std::this_thread::sleep_for(10ms * consecutive_errors);
+    }
+    if (consecutive_errors > 100 && phase == Phase::serving) {
+      spdlog::critical("DDS loop keeps failing; stopping");
+      stop_requested_ = true;
+    }
+  }
+
+  // Every worker is idle and the board is closed: they return from pop() and exit.
+  for (std::thread& w : workers_)
+    w.join();
+  waitset.reset();
+  try {
+    // The last requests that arrived while stopping; then the reader goes, so that clients see
+    // no server rather than one that never answers.
+    while (take_requests(Phase::stopping)) {
+    }
+    requests_.reset();
+    take_cancels();
+    wire::ServerStatusMsg key;
+    key.server_id = options_.server_id;
+    status_->dispose(key);
+  } catch (const std::exception& e) {
+    spdlog::error("while stopping: {}", e.what());
+  }
+  const ServerCounters c = counters();
+  spdlog::info(
+      "stopped: {} received, {} replied, {} served, {} rejected ({} busy), {} cancelled, "
+      "{} timed out, {} reply failures",
+      c.received, c.replied, c.served, c.rejected, c.busy, c.cancelled, c.timed_out,
+      c.reply_failures);
+}
+
+void Server::Impl::take_maps() {
+  std::vector<wire::Received<wire::MapMsg>> got;
+  while (map_reader_->take(got, 8) > 0) {
+    for (const auto& sample : got) {
+      const MapStore::Update u = maps_.apply(sample);
+      changed();
+      switch (u.kind) {
+        case MapStore::Update::Kind::stored:
+        case MapStore::Update::Kind::replaced:
+        case MapStore::Update::Kind::removed:
+          spdlog::info("{}", u.message);
+          break;
+        case MapStore::Update::Kind::refused:
+          spdlog::warn("{}", u.message);
+          break;
+        case MapStore::Update::Kind::ignored:
+          break;
+      }
+    }
+    got.clear();
+  }
+}
+
+bool Server::Impl::take_requests(Phase phase) {
+  request_batch_.clear();
+  // A few at a time: each may hold a grid of up to 16 MiB.
+  if (requests_->take(request_batch_, kRequestBatch) == 0) return false;
+  for (const auto& sample : request_batch_) {
+    counters_.received.fetch_add(1);
+    try {
+      handle_request(sample, phase);
+    } catch (const std::exception& e) {
+      // handle_request answers every failure it knows; this is for the ones it does not.
+      spdlog::error("request {}:{}: {}", short_id(sample.msg.client_id), sample.msg.request_id,
+                    e.what());
+      try {
+        reject({sample.msg.client_id, sample.msg.request_id},
+               Validation::fail(StatusCode::internal, std::string("server error: ") + e.what()));
+      } catch (...) {
+      }
+    }
+  }
+  request_batch_.clear();
+  return true;
+}
+
+void Server::Impl::handle_request(const wire::Received<wire::PlanRequestMsg>& sample, Phase phase) {
+  const wire::PlanRequestMsg& msg = sample.msg;
+  const JobKey key{msg.client_id, msg.request_id};
+  const std::string_view algorithm = core::to_string(msg.algorithm);
+  if (!sample.problem.ok()) return reject(key, sample.problem, algorithm);
+  if (phase != Phase::serving) {
+    return reject(key,
+                  Validation::fail(StatusCode::shutting_down,
+                                   "server '" + options_.server_id +
+                                       "' is shutting down; send the request to another server"),
+                  algorithm);
+  }
+  const auto now = Clock::now();
+  if (board_.contains(key)) {
+    return reject(key,
+                  Validation::fail(StatusCode::malformed,
+                                   "request id " + std::to_string(msg.request_id) +
+                                       " is already queued or running for this client; request "
+                                       "ids must be unique per client"),
+                  algorithm);
+  }
+  if (tombstones_.consume(key, now)) {
+    wire::PlanReplyMsg reply = wire::to_reply(
+        key.client_id, key.request_id,
+        Validation::fail(StatusCode::cancelled, "cancelled before the server received it"));
+    counters_.cancelled.fetch_add(1);
+    counters_.rejected.fetch_add(1);
+    spdlog::debug("request {}:{} {} -> cancelled (cancel arrived first)", short_id(key.client_id),
+                  key.request_id, algorithm);
+    return send(reply);
+  }
+  // Full is checked before the (possibly large) grid is converted: a busy server should say so
+  // cheaply. Only this thread adds jobs, so the queue cannot fill up in between.
+  if (board_.full()) {
+    counters_.busy.fetch_add(1);
+    return reject(key,
+                  Validation::fail(StatusCode::busy,
+                                   "queue full: " + std::to_string(board_.capacity()) +
+                                       " requests wait for " + std::to_string(options_.workers) +
+                                       " workers; retry later or on another server"),
+                  algorithm);
+  }
+  auto checked =
+      wire::to_job(msg, limits_, [this](const wire::MapRefMsg& ref) { return maps_.find(ref); });
+  if (!checked) {
+    Validation problem = checked.problem();
+    if (problem.code == StatusCode::unknown_map) {
+      problem.message = maps_.describe_miss(std::get<wire::MapRefMsg>(msg.grid));
+    }
+    return reject(key, problem, algorithm);
+  }
+
+  auto job = std::make_shared<Job>();
+  job->key = key;
+  job->grid = std::move(checked->grid);
+  job->query = std::move(checked->query);
+  job->received = now;
+  job->timeout_ms = msg.timeout_ms == 0 ? options_.default_timeout_ms
+                                        : std::min(msg.timeout_ms, options_.max_timeout_ms);
+  job->deadline = now + std::chrono::milliseconds(job->timeout_ms);
+  switch (board_.push(job)) {
+    case JobBoard::Push::queued:
+      changed();
+      break;
+    case JobBoard::Push::full:  // not reached (see above), answered all the same
+      counters_.busy.fetch_add(1);
+      return reject(key, Validation::fail(StatusCode::busy, "queue full; retry later"), algorithm);
+    case JobBoard::Push::duplicate:
+      return reject(key, Validation::fail(StatusCode::malformed, "duplicate request id"),
+                    algorithm);
+    case JobBoard::Push::closed:
+      return reject(key, Validation::fail(StatusCode::shutting_down, "server is shutting down"),
+                    algorithm);
+  }
+}
+
+void Server::Impl::take_cancels() {
+  std::vector<wire::Received<wire::CancelMsg>> got;
+  while (cancels_->take(got, 64) > 0) {
+    for (const auto& sample : got) {
+      try {
+        counters_.cancels.fetch_add(1);
+        if (sample.problem.ok()) handle_cancel(sample.msg);
+        changed();
+      } catch (const std::exception& e) {
+        spdlog::error("cancel {}:{}: {}", short_id(sample.msg.client_id), sample.msg.request_id,
+                      e.what());
+      }
+    }
+    got.clear();
+  }
+}
+
+void Server::Impl::handle_cancel(const wire::CancelMsg& msg) {
+  const JobKey key{msg.client_id, msg.request_id};
+  const JobBoard::Cancelled c = board_.cancel(key);
+  switch (c.where) {
+    case JobBoard::Where::queued:
+      counters_.cancelled.fetch_add(1);
+      drop(*c.job, StatusCode::cancelled, "cancelled by the client while queued");
+      break;
+    case JobBoard::Where::running:
+      spdlog::debug("request {}:{} cancel: stopping the search", short_id(key.client_id),
+                    key.request_id);
+      break;  // the worker answers cancelled (or with the outcome if it finished first)
+    case JobBoard::Where::unknown:
+      // Not seen yet, or already answered: remember it long enough for a late request.
+      tombstones_.add(key, Clock::now() + std::chrono::milliseconds(options_.max_timeout_ms));
+      break;
+  }
+}
+
+void Server::Impl::expire_queued(Clock::time_point now) {
+  for (const JobPtr& job : board_.take_expired(now)) {
+    counters_.timed_out.fetch_add(1);
+    drop(*job, StatusCode::timeout,
+         "deadline of " + std::to_string(job->timeout_ms) +
+             " ms passed while queued; not planned (the timeout includes queue wait)");
+  }
+}
+
+void Server::Impl::begin_shutdown() {
+  const std::vector<JobPtr> queued = board_.close();
+  for (const JobPtr& job : queued) {
+    drop(*job, StatusCode::shutting_down,
+         "server '" + options_.server_id +
+             "' is shutting down; the request was queued and not planned: send it to another "
+             "server");
+  }
+  spdlog::info("stopping: {} queued requests answered shutting_down, {} running", queued.size(),
+               board_.in_flight());
+}
+
+void Server::Impl::stop_running_for_shutdown() {
+  const std::vector<JobPtr> running = board_.running();
+  for (const JobPtr& job : running) {
+    job->stopped_for_shutdown = true;
+    job->stop.request_stop();
+  }
+  if (!running.empty()) {
+    spdlog::warn("stopping: grace of {} ms over, stopping {} running requests",
+                 options_.shutdown_grace.count(), running.size());
+  }
+}
+
+void Server::Impl::publish_status() {
+  const LatencyWindow::Summary lat = latency_.summary();
+  wire::ServerStatusMsg st;
+  st.server_id = options_.server_id;
+  st.host = host_;
+  st.pid = static_cast<std::uint32_t>(::getpid());
+  st.version = version();
+  st.workers = static_cast<std::uint32_t>(options_.workers);
+  st.queue_depth = static_cast<std::uint32_t>(board_.depth());
+  st.queue_capacity = static_cast<std::uint32_t>(options_.queue_capacity);
+  st.in_flight = static_cast<std::uint32_t>(board_.in_flight());
+  st.served = counters_.served.load();
+  st.rejected = counters_.rejected.load();
+  st.latency_p50_us = lat.p50_us;
+  st.latency_p99_us = lat.p99_us;
+  st.max_cells = options_.max_cells;
+  st.max_path_cells = options_.max_path_cells;
+  status_->write(st);
+}
+
+void Server::Impl::log_summary(Clock::time_point now) {
+  constexpr auto kSummaryPeriod = 10s;
+  if (now - last_summary_ < kSummaryPeriod) return;
+  const double seconds = std::chrono::duration<double>(now - last_summary_).count();
+  const std::uint64_t served = counters_.served.load();
+  const std::uint64_t busy = counters_.busy.load();
+  const LatencyWindow::Summary lat = latency_.summary(now);
+  spdlog::info(
+      "{:.1f} served/s, {} busy, latency p50 {} us p99 {} us, queue {}/{}, {} running, "
+      "{} maps",
+      static_cast<double>(served - served_at_last_summary_) / seconds, busy - busy_at_last_summary_,
+      lat.p50_us, lat.p99_us, board_.depth(), options_.queue_capacity, board_.in_flight(),
+      maps_.size());
+  last_summary_ = now;
+  served_at_last_summary_ = served;
+  busy_at_last_summary_ = busy;
+}
+
+// ---- Replies --------------------------------------------------------------------------------
+
+void Server::Impl::reject(const JobKey& key, const Validation& problem,
+                          std::string_view algorithm) {
+  wire::PlanReplyMsg reply = wire::to_reply(key.client_id, key.request_id, problem);
+  counters_.rejected.fetch_add(1);
+  spdlog::debug("request {}:{} {} -> {}: {}", short_id(key.client_id), key.request_id, algorithm,
+                wire::to_string(problem.code), problem.message);
+  send(reply);
+}
+
+void Server::Impl::drop(const Job& job, StatusCode code, std::string message) {
+  wire::PlanReplyMsg reply =
+      wire::to_reply(job.key.client_id, job.key.request_id, Validation::fail(code, message));
+  reply.queue_wait_us = micros(Clock::now() - job.received);
+  spdlog::debug("request {}:{} {} -> {} after {} us queued", short_id(job.key.client_id),
+                job.key.request_id, core::to_string(job.query.algorithm), wire::to_string(code),
+                reply.queue_wait_us);
+  send(reply);
+}
+
+void Server::Impl::send(wire::PlanReplyMsg& reply) {
+  reply.server_id = options_.server_id;
+  struct Announce {  // after the write, and on every path out of it
+    Impl* self;
+    ~Announce() { self->changed(); }
+  } announce{this};
+  try {
+    replies_->write(reply);
+  } catch (const wire::dds::Error& e) {
+    counters_.reply_failures.fetch_add(1);
+    if (e.code() == wire::dds::Error::kTimeout) {
+      spdlog::warn("reply to {}:{} not delivered: the client does not keep up or is gone ({})",
+                   short_id(reply.client_id), reply.request_id, e.what());
+    } else {
+      spdlog::error("reply to {}:{} failed: {}", short_id(reply.client_id), reply.request_id,
+                    e.what());
+    }
+  } catch (const std::exception& e) {
+    counters_.reply_failures.fetch_add(1);
+    spdlog::error("reply to {}:{} failed: {}", short_id(reply.client_id), reply.request_id,
+                  e.what());
+  }
+  counters_.replied.fetch_add(1);
+}
+
+// ---- Workers --------------------------------------------------------------------------------
+
+void Server::Impl::run_worker(std::size_t index) {
+  std::optional<core::Engine> engine;
+  for (;;) {
+    JobPtr job;
+    try {
+      if (!engine) engine.emplace();
+      job = board_.pop();
+    } catch (const std::exception& e) {
+      spdlog::error("worker {}: {}", index, e.what());
+      std::this_thread::sleep_for(100ms);  // back off: this is out of memory or worse
+      continue;
+    }
+    if (!job) break;
+    changed();
+    const auto started = Clock::now();
+    if (started >= job->deadline) {
+      // Expired between the DDS thread's sweeps: answered like the queued ones it expires.
+      finished(*job);
+      counters_.timed_out.fetch_add(1);
+      drop(*job, StatusCode::timeout,
+           "deadline of " + std::to_string(job->timeout_ms) +
+               " ms passed while queued; not planned (the timeout includes queue wait)");
+      continue;
+    }
+    wire::PlanReplyMsg reply;
+    try {
+      reply = plan(*engine, *job, started);
+    } catch (const std::exception& e) {
+      // The engine may be half-way through growing its workspace: start from a fresh one.
+      engine.reset();
+      reply = wire::to_reply(
+          job->key.client_id, job->key.request_id,
+          Validation::fail(StatusCode::internal, std::string("planning failed: ") + e.what()));
+    } catch (...) {
+      engine.reset();
+      reply = wire::to_reply(
+          job->key.client_id, job->key.request_id,
+          Validation::fail(StatusCode::internal, "planning failed: unknown exception"));
+    }
+    reply.queue_wait_us = micros(started - job->received);
+    switch (reply.status) {
+      case StatusCode::ok:
+        counters_.ok.fetch_add(1);
+        break;
+      case StatusCode::cancelled:
+        counters_.cancelled.fetch_add(1);
+        break;
+      case StatusCode::timeout:
+        counters_.timed_out.fetch_add(1);
+        break;
+      case StatusCode::internal:
+        counters_.internal.fetch_add(1);
+        spdlog::error("request {}:{}: {}", short_id(reply.client_id), reply.request_id,
+                      reply.message);
+        break;
+      default:
+        break;
+    }
+    counters_.served.fetch_add(1);
+    // Off the board before the reply goes out: a client that reuses the id after its reply is
+    // not refused as a duplicate.
+    finished(*job);
+    spdlog::debug("request {}:{} {} -> {} queue {} us planning {} us", short_id(reply.client_id),
+                  reply.request_id, core::to_string(job->query.algorithm),
+                  wire::to_string(reply.status), reply.queue_wait_us, reply.telemetry.time_us);
+    send(reply);
+    latency_.record(
+        std::chrono::duration_cast<std::chrono::microseconds>(Clock::now() - job->received));
+  }
+}
+
+void Server::Impl::finished(const Job& job) {
+  board_.finish(job);
+  if (!stop_requested_.load()) return;
+  try {
+    wake_->trigger();  // the DDS thread waits for the last running job
+  } catch (const std::exception& e) {
+    spdlog::error("waking the DDS thread: {}", e.what());
+  }
+}
+
+wire::PlanReplyMsg Server::Impl::plan(core::Engine& engine, Job& job, Clock::time_point started) {
+  const JobKey& key = job.key;
+  const std::string waited = std::to_string(micros(started - job.received) / 1000) + " ms";
+  const core::Budget budget{job.deadline, UINT64_MAX, job.stop.get_token()};
+  core::PlanResult result;
+  if (job.stop.stop_requested()) {
+    result.status = core::Status::cancelled;  // between pop() and here: the search would not see
+  } else {                                    // it on a grid smaller than its check interval
+    result = engine.plan(*job.grid, job.query, budget);
+  }
+  if (result.status == core::Status::timeout) {
+    result.message = "deadline of " + std::to_string(job.timeout_ms) + " ms reached after " +
+                     std::to_string(result.telemetry.time_us / 1000) + " ms of planning and " +
+                     waited + " queued (" + result.message + ")";
+  }
+  wire::PlanReplyMsg reply = wire::to_reply(ids_of(key), std::move(result), limits_);
+  if (reply.status == StatusCode::cancelled && job.stopped_for_shutdown.load()) {
+    reply.status = StatusCode::shutting_down;
+    reply.message = "server '" + options_.server_id +
+                    "' is shutting down; planning stopped after " + "the " +
+                    std::to_string(options_.shutdown_grace.count()) +
+                    " ms grace period: send the request to another server";
+  } else if (reply.status == StatusCode::cancelled) {
+    reply.message = "cancelled by the client while planning";
+  }
+  return reply;
+}
+
+// ---- Server ---------------------------------------------------------------------------------
+
+Server::Server(ServerOptions options) : impl_(std::make_unique<Impl>(std::move(options))) {}
+Server::~Server() = default;
+void Server::start() {
+  impl_->start();
+}
+void Server::request_stop() {
+  impl_->request_stop();
+}
+void Server::wait() {
+  impl_->wait();
+}
+bool Server::stop_requested() const {
+  return impl_->stop_requested();
+}
+ServerCounters Server::counters() const {
+  return impl_->counters();
+}
+bool Server::wait_until(const std::function<bool(const ServerCounters&)>& condition,
+                        std::chrono::milliseconds timeout) const {
+  return impl_->wait_until(condition, timeout);
+}
+const std::string& Server::id() const {
+  return impl_->options().server_id;
+}
+std::size_t Server::workers() const {
+  return impl_->options().workers;
+}
+const ServerOptions& Server::options() const {
+  return impl_->options();
+}
+void Server::pause_workers(bool paused) {
+  impl_->pause_workers(paused);
+}
+
+}  // namespace rstar::server

@@ -1,0 +1,12 @@
+# The server's tests. The DDS ones run on real Cyclone DDS over loopback (CYCLONEDDS_URI is set by
+# rstar_add_test); each test uses its own domain id (140..179) and a partition unique to its
+# process.
+rstar_add_test(server_units_test test_units.cpp
+  LIBS rstar_server_internal GTest::gmock Threads::Threads)
+rstar_add_test(server_test test_server.cpp ../wire/tsan_suppressions.cpp
+  LIBS rstar::server rstar::wire GTest::gmock Threads::Threads)
+rstar_add_test(server_binary_test test_binary.cpp ../wire/tsan_suppressions.cpp
+  LIBS rstar::server rstar::wire GTest::gmock Threads::Threads)
+add_dependencies(server_binary_test rstar-server)
+target_compile_definitions(server_binary_test PRIVATE
+  RSTAR_SERVER_BINARY="$<TARGET_FILE:rstar-server>")
