@@ -50,3 +50,20 @@ if(RSTAR_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+# ---- Install and export: find_package(rstar CONFIG) gives rstar::client, rstar::core and
+# rstar::wire (each target's install(TARGETS ... EXPORT rstarTargets) is beside it). The build
+# flags target comes along because the static libraries link it privately; consumers get only its
+# link options (the sanitizers of a sanitized build), not its warnings.
+include(CMakePackageConfigHelpers)
+set(RSTAR_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/rstar)
+set_target_properties(rstar_build_flags PROPERTIES EXPORT_NAME build_flags)
+install(TARGETS rstar_build_flags EXPORT rstarTargets)
+install(EXPORT rstarTargets NAMESPACE rstar:: DESTINATION ${RSTAR_INSTALL_CMAKEDIR})
+configure_package_config_file(client/cmake/rstarConfig.cmake.in
+  ${PROJECT_BINARY_DIR}/rstarConfig.cmake
+  INSTALL_DESTINATION ${RSTAR_INSTALL_CMAKEDIR})
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/rstarConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/rstarConfig.cmake ${PROJECT_BINARY_DIR}/rstarConfigVersion.cmake
+  DESTINATION ${RSTAR_INSTALL_CMAKEDIR})

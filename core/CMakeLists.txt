@@ -17,3 +17,5 @@ target_include_directories(rstar_core PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(rstar_core PUBLIC cxx_std_20)
 target_link_libraries(rstar_core PRIVATE rstar_build_flags yaml-cpp)
+install(TARGETS rstar_core EXPORT rstarTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

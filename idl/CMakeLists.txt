@@ -44,5 +44,6 @@ target_include_directories(rstar_wire_internal INTERFACE
 target_link_libraries(rstar_wire_internal INTERFACE rstar_wire CycloneDDS::ddsc)
 add_dependencies(rstar_wire_internal rstar_idl_c_generate)
 
+install(TARGETS rstar_wire EXPORT rstarTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(FILES cyclonedds-loopback.xml DESTINATION ${CMAKE_INSTALL_DATADIR}/rstar)

@@ -3,9 +3,11 @@
 // a struct) and runs from that struct once the command line has been parsed.
 
 #include <cstdint>
+#include <optional>
 #include <ostream>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "cli/planner_options.hpp"
 
@@ -32,9 +34,17 @@ struct Context {
   spdlog::logger& log;
 };
 
-/// How to reach a planner. Only --local exists in this build; the DDS options join it here.
+/// How to reach a planner: in this process (--local), or the rstar servers on a DDS domain.
 struct ConnectionOptions {
   bool local = false;
+  /// --domain, else RSTAR_DOMAIN, else CYCLONEDDS_URI's domain (as rstar-server resolves it).
+  std::optional<std::uint32_t> domain;
+  /// --partition (repeatable), else RSTAR_PARTITIONS (comma-separated); empty = the default.
+  std::vector<std::string> partitions;
+  /// How long to wait for a server to match before giving up (exit kExitUnavailable).
+  std::int64_t server_wait_ms = 5000;
+  /// How long to wait for each reply; 0 = the planner's --timeout-ms + 10 s (70 s without one).
+  std::int64_t reply_wait_ms = 0;
 };
 
 struct PlanCommand {
@@ -54,6 +64,14 @@ struct ScenCommand {
   PlannerOptions planner;
   std::size_t limit = 0;
   std::string format = "csv";
+  std::size_t in_flight = 1;  ///< over DDS: requests sent ahead of the row being printed
+};
+
+/// `status`: the live servers and their figures.
+struct StatusCommand {
+  ConnectionOptions connection;
+  std::string format = "text";
+  std::int64_t wait_ms = 2000;
 };
 
 struct GenerateCommand {
@@ -67,16 +85,16 @@ struct GenerateCommand {
 CLI::App* add_plan_command(CLI::App& app, PlanCommand& command);
 CLI::App* add_scen_command(CLI::App& app, ScenCommand& command);
 CLI::App* add_generate_command(CLI::App& app, GenerateCommand& command);
+CLI::App* add_status_command(CLI::App& app, StatusCommand& command);
 
 /// Each returns an exit code (see run_cli.hpp) and throws InputError for bad input.
 int run_plan(const PlanCommand& command, Context& context);
 int run_scen(const ScenCommand& command, Context& context);
 int run_generate(const GenerateCommand& command, Context& context);
+int run_status(const StatusCommand& command, Context& context);
 
-/// Adds --local (plan in this process) to a planning command.
-void add_connection_options(CLI::App& app, ConnectionOptions& options);
-/// Returns kExitOk when the options name a planner this build has, else prints why to `err` and
-/// returns kExitUnavailable.
-int check_connection(const ConnectionOptions& options, std::ostream& err);
+/// Adds --domain, --partition and --server-wait-ms under an option group "Service", and with
+/// `planning` also --local and --reply-wait-ms.
+void add_connection_options(CLI::App& app, ConnectionOptions& options, bool planning = true);
 
 }  // namespace rstar::cli

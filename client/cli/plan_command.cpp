@@ -2,6 +2,8 @@
 
 #include <CLI/CLI.hpp>
 #include <exception>
+#include <memory>
+#include <optional>
 
 #include "cli/commands.hpp"
 #include "cli/input.hpp"
@@ -9,6 +11,8 @@
 #include "cli/planner_options.hpp"
 #include "cli/report.hpp"
 #include "cli/run_cli.hpp"
+#include "cli/service.hpp"
+#include "rstar/client/client.hpp"
 #include "rstar/core/planner.hpp"
 
 namespace rstar::cli {
@@ -52,16 +56,20 @@ CLI::App* add_plan_command(CLI::App& app, PlanCommand& command) {
       "      --start 10,10 --goal 500,490\n"
       "  rstar-client plan --local --map map.yaml --start 20,30 --goal 400,200 -a astar -f json\n"
       "  rstar-client plan --local --map small.map --start 0,0 --goal 9,9 --png plan.png\n"
+      "  rstar-client plan --domain 7 --map small.map --start 0,0 --goal 9,9   # over DDS\n"
+      "\n"
+      "Without --local the request goes to the rstar servers over DDS (see 'Service'); the\n"
+      "output is the same. Over DDS, --timeout-ms 0 means the server's default timeout.\n"
       "\n"
       "Exit codes: 0 status ok, 1 another planning status (no_path, start_invalid, timeout, ...),\n"
-      "2 bad command line or input file, 3 mode not available (use --local), 4 internal error.");
+      "2 bad command line or input file, 3 no server (or no reply) in time, 4 internal error,\n"
+      "5 the server refused the request (busy, shutting_down, grid_too_large, ...).");
   return plan;
 }
 
 int run_plan(const PlanCommand& command, Context& context) {
-  if (const int code = check_connection(command.connection, context.err); code != kExitOk) {
-    return code;
-  }
+  const bool local = command.connection.local;
+  if (!local) check_remote_planner_options(command.planner);
   const core::Grid grid = load_grid(command.map);
   context.log.debug("map {}: {}x{}, {} blocked", command.map, grid.width(), grid.height(),
                     grid.blocked_count());
@@ -69,9 +77,28 @@ int run_plan(const PlanCommand& command, Context& context) {
   const core::Cell goal = cell_in_grid(command.goal, grid, "--goal");
 
   core::Query query = make_query(command.planner, start, goal);
-  query.record_states = !command.png.empty();
-  core::Engine engine;
-  const core::PlanResult result = engine.plan(grid, query, make_budget(command.planner));
+  query.record_states = local && !command.png.empty();  // the service does not send the states
+  core::PlanResult result;
+  if (local) {
+    core::Engine engine;
+    result = engine.plan(grid, query, make_budget(command.planner));
+  } else {
+    const std::unique_ptr<client::Client> service = connect(command.connection, context.err);
+    if (!service) return kExitUnavailable;
+    client::Result reply = service->plan(make_request(query, grid, command.planner),
+                                         reply_wait(command.connection, command.planner));
+    context.log.debug("plan over DDS: {} from '{}', latency {} us, queue wait {} us",
+                      client::to_string(reply.status), reply.server_id, reply.latency.count(),
+                      reply.queue_wait.count());
+    const client::Status status = reply.status;
+    const std::string failure = failure_text(reply);
+    std::optional<core::PlanResult> planned = to_plan_result(std::move(reply));
+    if (!planned) {
+      context.err << "error: " << failure << '\n';
+      return exit_code_for(status);
+    }
+    result = std::move(*planned);
+  }
   const std::string path_problem =
       result.status == core::Status::ok
           ? core::check_path(grid, result.path, start, goal, query.diagonal)

@@ -16,20 +16,9 @@ namespace {
 
 constexpr const char* kExitCodesText =
     "Exit codes: 0 ok, 1 planning outcome not ok, 2 bad command line or input file,\n"
-    "3 mode not available (the DDS path is not built yet: use --local), 4 internal error.";
+    "3 no server (or no reply) in time, 4 internal error, 5 the server refused the request.";
 
 }  // namespace
-
-void add_connection_options(CLI::App& app, ConnectionOptions& options) {
-  app.add_flag("--local", options.local,
-               "Plan in this process (required: the DDS service mode is not built yet)");
-}
-
-int check_connection(const ConnectionOptions& options, std::ostream& err) {
-  if (options.local) return kExitOk;
-  err << "error: the DDS path is not built yet; use --local\n";
-  return kExitUnavailable;
-}
 
 int run_cli(std::span<const std::string> args, std::ostream& out, std::ostream& err) {
   auto sink = std::make_shared<spdlog::sinks::ostream_sink_mt>(err, /*force_flush=*/true);
@@ -58,6 +47,8 @@ int run_cli(std::span<const std::string> args, std::ostream& out, std::ostream& 
         std::string("Run 'rstar-client COMMAND --help' for a command's options.\n\n"
                     "Examples:\n"
                     "  rstar-client plan --local --map m.map --start 1,1 --goal 40,30\n"
+                    "  rstar-client plan --domain 7 --map m.map --start 1,1 --goal 40,30\n"
+                    "  rstar-client status --domain 7\n"
                     "  rstar-client scen --local --map m.map --scen m.map.scen --limit 10\n"
                     "  rstar-client generate --type tetris --seed 3 --out tetris_3.map\n\n") +
         kExitCodesText);
@@ -68,6 +59,8 @@ int run_cli(std::span<const std::string> args, std::ostream& out, std::ostream& 
     CLI::App* plan_app = add_plan_command(app, plan);
     CLI::App* scen_app = add_scen_command(app, scen);
     CLI::App* generate_app = add_generate_command(app, generate);
+    StatusCommand status;
+    CLI::App* status_app = add_status_command(app, status);
 
     try {
       // CLI11 takes the arguments in reverse order.
@@ -83,6 +76,7 @@ int run_cli(std::span<const std::string> args, std::ostream& out, std::ostream& 
     if (plan_app->parsed()) return run_plan(plan, context);
     if (scen_app->parsed()) return run_scen(scen, context);
     if (generate_app->parsed()) return run_generate(generate, context);
+    if (status_app->parsed()) return run_status(status, context);
     err << "error: no command given\n";
     return kExitUsage;
   } catch (const InputError& e) {

@@ -16,10 +16,15 @@ inline constexpr int kExitNotOk = 1;
 /// The command line or an input file is wrong: bad option, bad coordinate, unreadable or malformed
 /// map or scenario, unwritable output.
 inline constexpr int kExitUsage = 2;
-/// The requested mode is not available: the DDS path is not built yet (use --local).
+/// What the command needs is not available: no rstar server matched within --server-wait-ms, a
+/// request got no reply in time, DDS could not be set up (or, for experiment, gnuplot is missing).
 inline constexpr int kExitUnavailable = 3;
-/// A bug: an unexpected exception, or the planner returned a path that fails core::check_path.
+/// A bug: an unexpected exception, a server's internal error, or a path that fails
+/// core::check_path.
 inline constexpr int kExitInternal = 4;
+/// The service answered without planning: busy, shutting_down, unknown_map, grid_too_large or
+/// malformed (the message says which and why).
+inline constexpr int kExitRejected = 5;
 
 /// Runs `rstar-client args...` in-process. `args` excludes the program name. Never throws and never
 /// calls exit().

@@ -1,7 +1,11 @@
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
+#include <deque>
+#include <future>
 #include <iomanip>
+#include <memory>
 #include <sstream>
 
 #include "cli/commands.hpp"
@@ -9,6 +13,8 @@
 #include "cli/planner_options.hpp"
 #include "cli/report.hpp"
 #include "cli/run_cli.hpp"
+#include "cli/service.hpp"
+#include "rstar/client/client.hpp"
 #include "rstar/core/planner.hpp"
 
 namespace rstar::cli {
@@ -25,6 +31,41 @@ void check_problem(const core::ScenarioProblem& p, std::size_t index, const core
     throw InputError(where + ": start or goal outside the " + size_text(grid) + " grid");
   }
 }
+
+/// The DDS path: keeps up to --in-flight requests outstanding and hands back the replies in the
+/// order of the problems.
+class Remote {
+ public:
+  Remote(client::Client* service, const core::Grid& grid, const ScenCommand& command)
+      : service_(service), command_(command) {
+    if (service_ != nullptr) grid_ = client::to_occupancy(grid);  // converted once for all
+  }
+
+  /// Sends problems up to index `current` + in_flight − 1 that are not sent yet.
+  void send_ahead(const std::vector<core::ScenarioProblem>& problems, std::size_t current) {
+    const std::size_t end = std::min(problems.size(), current + command_.in_flight);
+    for (; sent_ < end; ++sent_) {
+      const core::ScenarioProblem& p = problems[sent_];
+      const core::Query query = make_query(command_.planner, p.start, p.goal);
+      futures_.push_back(service_->plan_async(make_request(query, grid_, command_.planner),
+                                              reply_wait(command_.connection, command_.planner)));
+    }
+  }
+
+  /// The reply to the oldest outstanding request.
+  client::Result next() {
+    client::Result r = futures_.front().get();
+    futures_.pop_front();
+    return r;
+  }
+
+ private:
+  client::Client* service_;
+  const ScenCommand& command_;
+  client::GridSource grid_;
+  std::deque<std::future<client::Result>> futures_;
+  std::size_t sent_ = 0;
+};
 
 }  // namespace
 
@@ -45,6 +86,11 @@ CLI::App* add_scen_command(CLI::App& app, ScenCommand& command) {
                    "Output: csv (a header, then one row per problem) or json (an array)")
       ->check(CLI::IsMember({"csv", "json"}))
       ->capture_default_str();
+  scen->add_option("--in-flight", command.in_flight,
+                   "Over DDS: requests sent ahead of the one being printed (rows stay in order)")
+      ->check(CLI::Range(std::size_t{1}, std::size_t{256}))
+      ->capture_default_str()
+      ->group("Service");
   scen->footer(
       "Columns: index,status,start_x,start_y,goal_x,goal_y,optimal,length,cost,cells,expansions,\n"
       "time_us,local_searches,avoid_labels,local_expansions,local_peak_cells,ratio,valid,weight,k,"
@@ -58,15 +104,20 @@ CLI::App* add_scen_command(CLI::App& app, ScenCommand& command) {
       "      --limit 100 > berlin_rstar.csv\n"
       "  rstar-client scen --local --map maze.map --scen maze.map.scen -a astar --costs octile\n"
       "\n"
+      "Without --local the problems go to the rstar servers over DDS; the rows are the same. A\n"
+      "request the service does not plan (busy, no reply, ...) ends the run after the rows so "
+      "far.\n"
+      "\n"
       "Exit codes: 0 every problem ok, 1 some problem not ok, 2 bad command line or input file,\n"
-      "3 mode not available (use --local), 4 internal error (an invalid path).");
+      "3 no server (or no reply) in time, 4 internal error (an invalid path), 5 the server "
+      "refused\n"
+      "a request (busy, shutting_down, grid_too_large, ...).");
   return scen;
 }
 
 int run_scen(const ScenCommand& command, Context& context) {
-  if (const int code = check_connection(command.connection, context.err); code != kExitOk) {
-    return code;
-  }
+  const bool local = command.connection.local;
+  if (!local) check_remote_planner_options(command.planner);
   const std::string scen_file = command.scen.empty() ? command.map + ".scen" : command.scen;
   const core::Grid grid = load_grid(command.map);
   std::vector<core::ScenarioProblem> problems = load_scenario(scen_file);
@@ -75,6 +126,13 @@ int run_scen(const ScenCommand& command, Context& context) {
     check_problem(problems[i], i, grid, scen_file);
   // Fails before the first row if the options are unusable.
   (void)make_query(command.planner, {}, {});
+
+  std::unique_ptr<client::Client> service;
+  if (!local) {
+    service = connect(command.connection, context.err);
+    if (!service) return kExitUnavailable;
+  }
+  Remote remote{service.get(), grid, command};
 
   const bool json = command.format == "json";
   if (json) {
@@ -92,7 +150,20 @@ int run_scen(const ScenCommand& command, Context& context) {
   for (std::size_t i = 0; i < problems.size(); ++i) {
     const core::ScenarioProblem& problem = problems[i];
     const core::Query query = make_query(command.planner, problem.start, problem.goal);
-    const core::PlanResult result = engine.plan(grid, query, make_budget(command.planner));
+    core::PlanResult result;
+    if (local) {
+      result = engine.plan(grid, query, make_budget(command.planner));
+    } else {
+      remote.send_ahead(problems, i);
+      client::Result reply = remote.next();
+      if (!reply.ok() && !client::to_core(reply.status)) {
+        if (json) context.out << (i == 0 ? "]\n" : "\n]\n");
+        context.out.flush();
+        context.err << "error: problem " << i << ": " << failure_text(reply) << '\n';
+        return exit_code_for(reply.status);
+      }
+      result = std::move(*to_plan_result(std::move(reply)));
+    }
     std::string path_problem;
     if (result.status == core::Status::ok) {
       ++ok;

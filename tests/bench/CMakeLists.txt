@@ -3,3 +3,12 @@ add_executable(rstar_bench bench_planners.cpp)
 target_link_libraries(rstar_bench PRIVATE rstar_build_flags rstar::core benchmark::benchmark)
 target_compile_definitions(rstar_bench PRIVATE
   RSTAR_DEFAULT_MAPS_DIR="${RSTAR_MAPS_DIR}")
+
+# The service's overhead over planning and its throughput against an rstar-server process, beside
+# ddsperf for the transport's floor (prints figures; not a test).
+add_executable(rstar_service_bench service_bench.cpp)
+target_link_libraries(rstar_service_bench PRIVATE rstar_build_flags rstar::client Threads::Threads)
+add_dependencies(rstar_service_bench rstar-server)
+target_compile_definitions(rstar_service_bench PRIVATE
+  RSTAR_SERVER_EXE="$<TARGET_FILE:rstar-server>"
+  RSTAR_LOOPBACK_CONFIG="${PROJECT_SOURCE_DIR}/idl/cyclonedds-loopback.xml")

@@ -316,13 +316,18 @@ TEST_F(CliTest, AMalformedMapIsAUsageErrorWithTheReaderMessage) {
   EXPECT_NE(r.err.find(reader_message), std::string::npos) << r.err;
 }
 
-TEST_F(CliTest, WithoutLocalTheDdsPathIsNotAvailable) {
+TEST_F(CliTest, WithoutLocalAndWithoutAServerTheCommandsExitUnavailable) {
+  // Domain 218 of the client tests' range; no server runs there (tests/client_dds covers the DDS
+  // path with one).
   const std::string map = write("corridor.map", kCorridorMap);
-  const CliRun plan = run({"plan", "--map", map, "--start", "0,1", "--goal", "6,1"});
+  const CliRun plan = run({"plan", "--map", map, "--start", "0,1", "--goal", "6,1", "--domain",
+                           "218", "--server-wait-ms", "100"});
   EXPECT_EQ(plan.code, kExitUnavailable);
-  EXPECT_NE(plan.err.find("the DDS path is not built yet; use --local"), std::string::npos);
+  EXPECT_NE(plan.err.find("no rstar server found within 100 ms on domain 218"), std::string::npos)
+      << plan.err;
   EXPECT_TRUE(plan.out.empty());
-  const CliRun scen = run({"scen", "--map", map, "--scen", write("c.scen", "version 1\n")});
+  const CliRun scen = run({"scen", "--map", map, "--scen", write("c.scen", "version 1\n"),
+                           "--domain", "218", "--server-wait-ms", "100"});
   EXPECT_EQ(scen.code, kExitUnavailable);
 }
 

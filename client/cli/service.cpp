@@ -1,0 +1,148 @@
+#include "cli/service.hpp"
+
+#include <CLI/CLI.hpp>
+#include <exception>
+
+#include "cli/run_cli.hpp"
+
+namespace rstar::cli {
+namespace {
+
+/// The servers cut longer timeouts to their --max-timeout-ms, 60 s by default.
+constexpr std::chrono::milliseconds kServerMaxTimeout{60'000};
+/// Beyond the planning timeout: queueing, transport and discovery.
+constexpr std::chrono::milliseconds kReplyMargin{10'000};
+
+}  // namespace
+
+void add_connection_options(CLI::App& app, ConnectionOptions& options, bool planning) {
+  const std::string group = "Service";
+  if (planning) {
+    app.add_flag("--local", options.local,
+                 "Plan in this process instead of asking the rstar servers over DDS")
+        ->group(group);
+  }
+  // As rstar-server reads them, so that one environment configures both.
+  app.add_option("--domain", options.domain,
+                 "DDS domain id (default: RSTAR_DOMAIN, else CYCLONEDDS_URI's, else 0)")
+      ->envname("RSTAR_DOMAIN")
+      ->check(CLI::Range(0, 232))
+      ->group(group);
+  app.add_option("--partition", options.partitions,
+                 "DDS partition; repeat for several (default: RSTAR_PARTITIONS, comma-separated, "
+                 "else the default partition)")
+      ->envname("RSTAR_PARTITIONS")
+      ->delimiter(',')
+      ->group(group);
+  if (!planning) return;
+  app.add_option("--server-wait-ms", options.server_wait_ms,
+                 "How long to wait for a server before giving up (exit code 3)")
+      ->check(CLI::Range(std::int64_t{0}, std::int64_t{3'600'000}))
+      ->capture_default_str()
+      ->group(group);
+  app.add_option("--reply-wait-ms", options.reply_wait_ms,
+                 "How long to wait for each reply (exit code 3 after); 0 = --timeout-ms + 10 s, "
+                 "or 70 s without --timeout-ms")
+      ->check(CLI::Range(std::int64_t{0}, std::int64_t{24LL * 3'600'000}))
+      ->capture_default_str()
+      ->group(group);
+}
+
+std::string where_text(const ConnectionOptions& options, std::uint32_t domain) {
+  std::string text = "domain " + std::to_string(domain) + ", ";
+  if (options.partitions.empty()) return text + "default partition";
+  text += options.partitions.size() == 1 ? "partition" : "partitions";
+  for (std::size_t i = 0; i < options.partitions.size(); ++i)
+    text += (i == 0 ? " '" : ", '") + options.partitions[i] + "'";
+  return text;
+}
+
+std::unique_ptr<client::Client> connect(const ConnectionOptions& options, std::ostream& err) {
+  client::ClientOptions o;
+  o.domain = options.domain.value_or(client::kConfigDomain);
+  o.partitions = options.partitions;
+  std::unique_ptr<client::Client> c;
+  try {
+    c = std::make_unique<client::Client>(o);
+  } catch (const std::exception& e) {
+    err << "error: DDS could not be set up (check CYCLONEDDS_URI and --domain): " << e.what()
+        << '\n';
+    return nullptr;
+  }
+  if (!c->wait_for_server(std::chrono::milliseconds(options.server_wait_ms))) {
+    err << "error: no rstar server found within " << options.server_wait_ms << " ms on "
+        << where_text(options, c->domain())
+        << ". Start rstar-server with the same --domain / --partition / CYCLONEDDS_URI, wait "
+           "longer with --server-wait-ms, or plan in this process with --local.\n";
+    return nullptr;
+  }
+  return c;
+}
+
+std::chrono::milliseconds reply_wait(const ConnectionOptions& options,
+                                     const PlannerOptions& planner) {
+  if (options.reply_wait_ms > 0) return std::chrono::milliseconds(options.reply_wait_ms);
+  const auto planning =
+      planner.timeout_ms > 0 ? std::chrono::milliseconds(planner.timeout_ms) : kServerMaxTimeout;
+  return planning + kReplyMargin;
+}
+
+void check_remote_planner_options(const PlannerOptions& planner) {
+  if (planner.max_expansions > 0) {
+    throw InputError(
+        "--max-expansions is not carried by the service's requests; use --timeout-ms, or plan "
+        "in this process with --local");
+  }
+}
+
+client::Request make_request(const core::Query& query, const client::GridSource& grid,
+                             const PlannerOptions& planner) {
+  client::Request r;
+  r.query = query;
+  r.query.record_states = false;  // not carried
+  r.grid = grid;
+  r.planning_timeout = std::chrono::milliseconds(planner.timeout_ms);
+  return r;
+}
+
+std::optional<core::PlanResult> to_plan_result(client::Result result) {
+  const std::optional<core::Status> status = client::to_core(result.status);
+  if (!status) return std::nullopt;
+  core::PlanResult r;
+  r.status = *status;
+  r.message = std::move(result.message);
+  r.path = std::move(result.path);
+  r.telemetry = result.telemetry;
+  return r;
+}
+
+int exit_code_for(client::Status status) {
+  switch (status) {
+    case client::Status::no_server:
+    case client::Status::lost:
+      return kExitUnavailable;
+    case client::Status::internal:
+      return kExitInternal;
+    default:
+      return kExitRejected;
+  }
+}
+
+std::string failure_text(const client::Result& result) {
+  std::string text;
+  switch (result.status) {
+    case client::Status::no_server:
+      text = "no server";
+      break;
+    case client::Status::lost:
+      text = "no reply";
+      break;
+    default:
+      text = "the server" + (result.server_id.empty() ? "" : " '" + result.server_id + "'") +
+             " answered " + std::string(client::to_string(result.status));
+  }
+  if (!result.message.empty()) text += ": " + result.message;
+  return text;
+}
+
+}  // namespace rstar::cli

@@ -1,0 +1,121 @@
+#pragma once
+// The client of the planning service: sends plan requests over DDS to whichever rstar servers
+// share its domain and partitions, and routes each reply to the call that is waiting for it.
+// Plain C++: no DDS type, no wire type (a Participant is an opaque handle).
+
+#include <chrono>
+#include <cstdint>
+#include <future>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "rstar/client/request.hpp"
+#include "rstar/core/grid.hpp"
+
+namespace rstar::client {
+
+/// The domain that CYCLONEDDS_URI configures (domain 0 unless it says otherwise).
+inline constexpr std::uint32_t kConfigDomain = 0xFFFF'FFFFu;
+
+/// Entry to a DDS domain, shared by the clients given it (one participant per process is the DDS
+/// norm; each Client otherwise makes its own). Copies share the same participant; it goes away
+/// with the last copy and the last client using it. Cyclone reads CYCLONEDDS_URI when the first
+/// participant of a domain is created.
+class Participant {
+ public:
+  /// Throws std::runtime_error when DDS cannot join the domain.
+  explicit Participant(std::uint32_t domain = kConfigDomain);
+  /// The domain id actually joined.
+  std::uint32_t domain() const;
+
+ private:
+  friend class Client;
+  struct Impl;
+  std::shared_ptr<Impl> impl_;
+};
+
+struct ClientOptions {
+  /// The domain of the client's own participant (ignored when a Participant is given).
+  std::uint32_t domain = kConfigDomain;
+  /// DDS partitions of every endpoint; empty = the default partition. A client meets only the
+  /// servers with a partition in common.
+  std::vector<std::string> partitions;
+  /// How long plan / plan_async wait for a reply when the call does not say.
+  std::chrono::milliseconds default_timeout{30'000};
+};
+
+/// One client of the service. Thread-safe: any number of threads may plan at once, and many
+/// requests may be in flight; one dispatch thread takes the replies and completes each request
+/// once, by its request id. A request whose deadline passes is completed with no_server (nothing
+/// was sent: no server was matched in time) or lost (a cancel is sent to the servers), and
+/// forgotten: a reply that comes later is dropped. Destroying the client completes every
+/// outstanding request with cancelled (and cancels it on the servers).
+///
+/// Every matched server receives every request (DDS delivers to all readers of the partition);
+/// the first reply wins and later ones are dropped. Give each server its own partition to address
+/// one.
+class Client {
+ public:
+  /// A client with its own participant on options.domain. Throws std::runtime_error when DDS
+  /// cannot be set up.
+  explicit Client(ClientOptions options = {});
+  /// A client on a participant shared with others.
+  Client(Participant participant, ClientOptions options = {});
+  ~Client();
+  Client(const Client&) = delete;
+  Client& operator=(const Client&) = delete;
+
+  /// Plans and waits for the reply: at most `timeout` in all, server discovery included.
+  /// Throws std::invalid_argument for a request the wire cannot express (a cost model other than
+  /// octile or integers, an id not from new_request_id or already in flight); every other outcome
+  /// is a Result.
+  Result plan(const Request& request, std::chrono::milliseconds timeout);
+  /// As above with ClientOptions::default_timeout.
+  Result plan(const Request& request);
+
+  /// Sends the request and returns at once; the future completes as plan would return. When no
+  /// server is matched yet, the request is sent as soon as one is (or ends no_server at the
+  /// deadline). May block up to about a second while a server's request queue is full, after
+  /// which the future holds busy. Throws as plan does.
+  std::future<Result> plan_async(Request request, std::chrono::milliseconds timeout);
+  std::future<Result> plan_async(Request request);
+
+  /// A fresh request id, for a Request whose caller wants to cancel it.
+  std::uint64_t new_request_id();
+  /// Asks the servers to stop the request; its reply then says cancelled (or the outcome, if it
+  /// had finished). Does nothing for an id that is not in flight.
+  void cancel(std::uint64_t request_id);
+
+  /// Publishes a map the servers keep and requests can name by MapRef. Version ≥ 1, increasing
+  /// with every change of the map. A server that starts later still receives the newest version
+  /// of every map this client has published, as long as the client lives. Throws
+  /// std::invalid_argument for an empty or over-long id, version 0, or a grid over the wire's
+  /// bounds.
+  void publish_map(const std::string& id, std::uint32_t version, const core::Grid& grid);
+  void publish_map(const std::string& id, std::uint32_t version, const OccupancyGrid& grid);
+  /// The map goes away on the servers (requests naming it get unknown_map).
+  void withdraw_map(const std::string& id);
+
+  /// Waits until a server is matched both ways (it can take our requests, we can take its
+  /// replies); false when none is within the timeout.
+  bool wait_for_server(std::chrono::milliseconds timeout);
+  /// Servers matched both ways now.
+  std::size_t matched_servers() const;
+  /// The live servers, by id, as their latest status says. Waits up to `settle` until at least
+  /// one is listed and every matched server is (statuses arrive shortly after matching).
+  std::vector<ServerInfo> servers(std::chrono::milliseconds settle = std::chrono::milliseconds(0));
+
+  /// Requests in flight: submitted and neither answered nor expired.
+  std::size_t pending() const;
+  /// Replies dropped because no request was waiting for them (late, or a second server's).
+  std::uint64_t dropped_replies() const;
+  /// The domain this client is on.
+  std::uint32_t domain() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace rstar::client

@@ -1,0 +1,134 @@
+#pragma once
+// What a client asks the planning service and what it gets back: a core::Query with its grid
+// (inline or a map the servers hold), and a result with the service's status, the path, the
+// planner's telemetry and the client's own latency figure. Plain C++: no DDS type, no wire type.
+
+#include <chrono>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <variant>
+#include <vector>
+
+#include "rstar/core/grid.hpp"
+#include "rstar/core/planner.hpp"
+#include "rstar/core/status.hpp"
+
+namespace rstar::client {
+
+/// How a request ended. The first seven are core's planning outcomes (1:1 with core::Status);
+/// then the service's answers, chosen by what to do next; then the two the client decides alone.
+enum class Status : std::uint8_t {
+  ok,
+  no_path,
+  start_invalid,
+  goal_invalid,
+  timeout,         ///< the planning budget ran out
+  cancelled,       ///< a cancel arrived, the server stopped the request, or the client went away
+  invalid_params,  ///< algorithm, weight, K, delta, m, costs or threshold out of range
+  busy,            ///< the server's queue is full: retry later
+  shutting_down,   ///< the server is stopping: retry on another
+  unknown_map,     ///< no map with that id / version on the server
+  grid_too_large,  ///< over the server's or the wire's limits
+  malformed,       ///< the request contradicts itself (sizes, values): do not retry
+  internal,        ///< a bug in the server or the client; the message says what
+  no_server,       ///< no server was reachable before the deadline; nothing was sent
+  lost,            ///< sent, but no reply came before the deadline
+};
+
+/// "ok", "no_path", ..., "no_server", "lost".
+std::string_view to_string(Status status);
+/// The planning outcome for the first seven statuses; nullopt for the service's and the client's.
+std::optional<core::Status> to_core(Status status);
+/// busy, shutting_down, no_server and lost: the same request may succeed later or elsewhere.
+bool is_retryable(Status status);
+
+/// An occupancy grid as nav_msgs/OccupancyGrid carries it: row-major values, row 0 first,
+/// 0..100 the probability of occupancy in percent, -1 unknown. Resolution and origin are carried
+/// for the receiver's information; planning is in cells.
+struct OccupancyGrid {
+  std::int32_t width = 0;
+  std::int32_t height = 0;
+  float resolution = 0;  ///< metres per cell
+  double origin_x = 0;   ///< pose of cell (0,0)'s corner in the map frame
+  double origin_y = 0;
+  double origin_yaw = 0;
+  /// A cell is blocked when its value is ≥ this; 1..100, 0 = the server's default (65).
+  std::int8_t occupied_threshold = 0;
+  bool unknown_is_free = false;
+  std::vector<std::int8_t> data;  ///< width × height values
+};
+
+/// The occupancy values of a core grid: 0 free, 100 blocked.
+OccupancyGrid to_occupancy(const core::Grid& grid);
+
+/// A map the servers hold, by id; version 0 = the newest they have.
+struct MapRef {
+  std::string id;
+  std::uint32_t version = 0;
+};
+
+/// Where a request's grid comes from: carried inline (as a core grid or as occupancy values), or a
+/// map published earlier (Client::publish_map, or any other publisher of the map topic).
+using GridSource = std::variant<core::Grid, OccupancyGrid, MapRef>;
+
+/// One planning problem.
+struct Request {
+  /// Start, goal, algorithm and parameters. record_states is not carried.
+  core::Query query;
+  GridSource grid;
+  /// The server's planning budget, counted from when the server takes the request (so its queue
+  /// wait counts); 0 = the server's default. This is not how long the client waits: see
+  /// Client::plan.
+  std::chrono::milliseconds planning_timeout{0};
+  /// 0: the client numbers the request. Otherwise an id from Client::new_request_id(), so that
+  /// the caller can cancel the request while it is in flight.
+  std::uint64_t id = 0;
+};
+
+/// How a request ended, and what came back with it.
+struct Result {
+  Status status = Status::internal;
+  /// For a person; empty when ok.
+  std::string message;
+  std::uint64_t request_id = 0;
+  /// Start to goal, consecutive cells 8-adjacent; empty unless ok.
+  std::vector<core::Cell> path;
+  /// As the server's planner measured it (time_us is its planning time). The wire carries one
+  /// weight: telemetry.rstar.weight equals telemetry.weight for R* and keeps its default otherwise.
+  /// For a request refused before any search (start_invalid, goal_invalid, invalid_params) it
+  /// holds the seed and weight asked for, as core::Engine reports them.
+  core::Telemetry telemetry;
+  /// Time the request waited in the server's queue before planning started.
+  std::chrono::microseconds queue_wait{0};
+  /// The server that answered; empty when none did.
+  std::string server_id;
+  /// From the call that submitted the request to the moment its reply was taken, on this
+  /// client's steady clock: the service's latency as the caller sees it.
+  std::chrono::microseconds latency{0};
+
+  bool ok() const { return status == Status::ok; }
+};
+
+/// A running server as its latest ServerStatus describes it.
+struct ServerInfo {
+  std::string id;
+  std::string host;
+  std::uint32_t pid = 0;
+  std::string version;
+  std::uint32_t workers = 0;
+  std::uint32_t queue_depth = 0;     ///< requests waiting
+  std::uint32_t queue_capacity = 0;  ///< BUSY beyond this
+  std::uint32_t in_flight = 0;       ///< requests being planned
+  std::uint64_t served = 0;          ///< replies sent since start
+  std::uint64_t rejected = 0;        ///< replies other than planning outcomes since start
+  std::uint64_t latency_p50_us = 0;  ///< request arrival to reply, over the server's last window
+  std::uint64_t latency_p99_us = 0;
+  std::uint64_t max_cells = 0;  ///< largest width × height accepted
+  std::uint32_t max_path_cells = 0;
+  /// When the server wrote this status, by its clock (ns since the Unix epoch).
+  std::int64_t updated_ns = 0;
+};
+
+}  // namespace rstar::client

@@ -1,0 +1,491 @@
+// rstar_service_bench: what the planning service costs on top of planning, and how it scales.
+// Prints figures; never pass/fail. Three parts, repeated --runs times, with medians at the end:
+//  1. service overhead = end-to-end latency (rstar::client) − planning time (the server's
+//     telemetry), p50 and p99, one request at a time against an rstar-server process, for an
+//     inline 501×501 grid and for the same grid by map reference;
+//  2. the transport's floor for the same payloads: ddsperf ping / pong between two processes on
+//     the same domain and CYCLONEDDS_URI, round-trip p50 and p99;
+//  3. throughput with 1 and 2 server workers (map references, several requests in flight)
+//     against the same planning run in-process on 1 and 2 threads.
+//
+//   rstar_service_bench [--server EXE] [--ddsperf EXE] [--domain D] [--runs R] [--requests N]
+//                       [--throughput-requests M] [--algorithm astar|wastar|rstar]
+//                       [--costs S,D|octile] [--size N]
+//
+// CYCLONEDDS_URI is used as set; when unset, the loopback configuration of the source tree.
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <future>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <optional>
+#include <regex>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "rstar/client/client.hpp"
+#include "rstar/core/planner.hpp"
+#include "rstar/core/testbed.hpp"
+
+extern char** environ;
+
+namespace {
+
+using namespace std::chrono_literals;
+using Clock = std::chrono::steady_clock;
+namespace fs = std::filesystem;
+using rstar::client::Client;
+using rstar::client::Request;
+using rstar::client::Result;
+using rstar::client::Status;
+
+struct Options {
+  std::string server = RSTAR_SERVER_EXE;
+  std::string ddsperf = "ddsperf";
+  std::uint32_t domain = 217;
+  int runs = 3;
+  int requests = 300;
+  int throughput_requests = 400;
+  std::string algorithm = "astar";
+  std::string costs = "10,14";
+  std::int32_t size = 501;  ///< of the throughput workload's grids
+};
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const auto i = static_cast<std::size_t>(p * static_cast<double>(v.size() - 1) + 0.5);
+  return v[std::min(i, v.size() - 1)];
+}
+double median(const std::vector<double>& v) {
+  return percentile(v, 0.5);
+}
+
+/// A child process, sent SIGTERM and reaped when it goes away.
+class Child {
+ public:
+  Child(const std::vector<std::string>& args, const fs::path& output) {
+    std::vector<char*> argv;
+    for (const auto& a : args)
+      argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, 1, output.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
+                                     0644);
+    posix_spawn_file_actions_adddup2(&actions, 1, 2);
+    const int rc = posix_spawnp(&pid_, argv[0], &actions, nullptr, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&actions);
+    if (rc != 0) throw std::runtime_error("cannot start " + args[0] + ": " + std::strerror(rc));
+  }
+  ~Child() { stop(); }
+  Child(const Child&) = delete;
+  Child& operator=(const Child&) = delete;
+
+  /// Waits for the child to exit by itself; its exit status.
+  int wait() {
+    int status = 0;
+    if (pid_ > 0) waitpid(pid_, &status, 0);
+    pid_ = -1;
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+  void stop() {
+    if (pid_ <= 0) return;
+    kill(pid_, SIGTERM);
+    wait();
+  }
+
+ private:
+  pid_t pid_ = -1;
+};
+
+fs::path scratch(const std::string& name) {
+  return fs::temp_directory_path() /
+         ("rstar-service-bench-" + std::to_string(getpid()) + "-" + name);
+}
+
+/// An rstar-server process on its own partition.
+class ServerProcess {
+ public:
+  ServerProcess(const Options& o, int workers, const std::string& partition)
+      : log_(scratch("server.log")),
+        child_({o.server, "--domain", std::to_string(o.domain), "--partition", partition,
+                "--workers", std::to_string(workers), "--queue", "1024", "--log-level", "warn",
+                "--status-period-ms", "1000"},
+               log_) {}
+
+ private:
+  fs::path log_;
+  Child child_;
+};
+
+struct Overhead {
+  double p50_us = 0;
+  double p99_us = 0;
+  double latency_p50_us = 0;
+  double planning_p50_us = 0;
+};
+
+Overhead measure_overhead(Client& client, const Request& request, int count) {
+  for (int i = 0; i < 20; ++i) {
+    const Result r = client.plan(request, 30s);
+    if (!r.ok())
+      throw std::runtime_error("warm-up: " + std::string(to_string(r.status)) + ": " + r.message);
+  }
+  std::vector<double> overhead, latency, planning;
+  for (int i = 0; i < count; ++i) {
+    const Result r = client.plan(request, 30s);
+    if (!r.ok()) throw std::runtime_error(std::string(to_string(r.status)) + ": " + r.message);
+    const auto lat = static_cast<double>(r.latency.count());
+    const auto plan = static_cast<double>(r.telemetry.time_us);
+    overhead.push_back(lat - plan);
+    latency.push_back(lat);
+    planning.push_back(plan);
+  }
+  return {median(overhead), percentile(overhead, 0.99), median(latency), median(planning)};
+}
+
+struct PingFigures {
+  double p50_us = 0;
+  double p99_us = 0;
+};
+
+/// ddsperf ping / pong with samples of `size` bytes for `seconds`; the medians of its per-second
+/// p50 and p99 round-trip figures.
+PingFigures ddsperf_roundtrip(const Options& o, std::size_t size, int seconds) {
+  const std::string domain = std::to_string(o.domain);
+  const fs::path pong_out = scratch("pong.out");
+  const fs::path ping_out = scratch("ping.out");
+  Child pong({o.ddsperf, "-i", domain, "-D", std::to_string(seconds + 5), "pong"}, pong_out);
+  Child ping({o.ddsperf, "-i", domain, "-D", std::to_string(seconds), "ping", "size",
+              std::to_string(size)},
+             ping_out);
+  ping.wait();
+  pong.stop();
+  std::ifstream in(ping_out);
+  const std::regex line(
+      R"(size (\d+) mean [\d.]+us min [\d.]+us 50% ([\d.]+)us 90% [\d.]+us 99% ([\d.]+)us)");
+  std::vector<double> p50, p99;
+  for (std::string text; std::getline(in, text);) {
+    std::smatch m;
+    if (std::regex_search(text, m, line)) {
+      p50.push_back(std::stod(m[2]));
+      p99.push_back(std::stod(m[3]));
+    }
+  }
+  fs::remove(ping_out);
+  fs::remove(pong_out);
+  if (p50.empty()) throw std::runtime_error("no ddsperf figures (is cyclonedds-tools installed?)");
+  return {median(p50), median(p99)};
+}
+
+/// The throughput workload: A*/WA*/R* from the left to the right edge of 8 testbed grids, 4 goal
+/// rows each.
+struct Workload {
+  std::vector<rstar::core::TestbedTask> tasks;
+  std::vector<std::pair<std::size_t, rstar::core::Query>> queries;  // (task, query)
+};
+
+Workload make_workload(const Options& o) {
+  Workload w;
+  rstar::core::TestbedOptions to;
+  to.size = o.size;
+  for (std::uint64_t seed = 1; seed <= 8; ++seed)
+    w.tasks.push_back(rstar::core::generate_testbed(rstar::core::TestbedType::rect, seed, to));
+  rstar::core::Engine engine;
+  for (std::size_t t = 0; t < w.tasks.size(); ++t) {
+    const auto& task = w.tasks[t];
+    for (const std::int32_t dy : {0, -60, 60, 120}) {
+      rstar::core::Query q;
+      q.start = task.start;
+      q.goal = {task.goal.x, std::clamp(task.goal.y + dy, 0, task.grid.height() - 1)};
+      if (!task.grid.is_free(q.goal)) q.goal = task.goal;
+      q.algorithm = rstar::core::parse_algorithm(o.algorithm);
+      q.costs = rstar::core::CostModel::parse(o.costs);
+      // Goals the start cannot reach are replaced by the task's own (connected by construction).
+      if (engine.plan(task.grid, q).status != rstar::core::Status::ok) q.goal = task.goal;
+      w.queries.emplace_back(t, q);
+    }
+  }
+  return w;
+}
+
+struct Throughput {
+  double per_second = 0;
+  double mean_planning_us = 0;
+};
+
+/// Planning only: `threads` workers with an Engine each, warmed on every query first (as the
+/// server's workers are by the warm-up requests).
+Throughput in_process_throughput(const Workload& w, int threads, int total) {
+  std::atomic<int> next{0};
+  std::atomic<int> failures{0};
+  std::atomic<std::int64_t> planning_us{0};
+  std::vector<rstar::core::Engine> engines(static_cast<std::size_t>(threads));
+  for (auto& engine : engines) {
+    for (const auto& [t, q] : w.queries)
+      (void)engine.plan(w.tasks[t].grid, q);
+  }
+  const auto t0 = Clock::now();
+  std::vector<std::thread> pool;
+  for (int i = 0; i < threads; ++i) {
+    pool.emplace_back([&, i] {
+      rstar::core::Engine& engine = engines[static_cast<std::size_t>(i)];
+      for (int k = next++; k < total; k = next++) {
+        const auto& [t, q] = w.queries[static_cast<std::size_t>(k) % w.queries.size()];
+        const rstar::core::PlanResult r = engine.plan(w.tasks[t].grid, q);
+        if (r.status != rstar::core::Status::ok) ++failures;
+        planning_us += r.telemetry.time_us;
+      }
+    });
+  }
+  for (auto& t : pool)
+    t.join();
+  const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  if (failures > 0) throw std::runtime_error("in-process planning failed");
+  return {total / seconds, static_cast<double>(planning_us.load()) / total};
+}
+
+Throughput service_throughput(Client& client, const Workload& w, int total, int window) {
+  auto request_for = [&](int k) {
+    const auto& [t, q] = w.queries[static_cast<std::size_t>(k) % w.queries.size()];
+    Request r;
+    r.query = q;
+    r.grid = rstar::client::MapRef{"bench-" + std::to_string(t), 1};
+    return r;
+  };
+  // Warm every worker's workspace and make sure every map has arrived.
+  for (std::size_t k = 0; k < w.queries.size(); ++k) {
+    for (;;) {
+      const Result r = client.plan(request_for(static_cast<int>(k)), 30s);
+      if (r.ok()) break;
+      if (r.status != Status::unknown_map) {
+        throw std::runtime_error("warm-up: " + std::string(to_string(r.status)) + ": " + r.message);
+      }
+      std::this_thread::sleep_for(1ms);
+    }
+  }
+  std::vector<std::future<Result>> in_flight;
+  int sent = 0;
+  int done = 0;
+  std::int64_t planning_us = 0;
+  const auto t0 = Clock::now();
+  while (done < total) {
+    while (sent < total && sent - done < window)
+      in_flight.push_back(client.plan_async(request_for(sent++), 60s));
+    const Result r = in_flight[static_cast<std::size_t>(done)].get();
+    if (!r.ok()) throw std::runtime_error(std::string(to_string(r.status)) + ": " + r.message);
+    planning_us += r.telemetry.time_us;
+    ++done;
+  }
+  return {total / std::chrono::duration<double>(Clock::now() - t0).count(),
+          static_cast<double>(planning_us) / total};
+}
+
+struct Run {
+  Overhead inline_grid;
+  Overhead by_reference;
+  PingFigures ping_grid;
+  PingFigures ping_reply;
+  std::map<int, Throughput> service;
+  std::map<int, Throughput> in_process;
+};
+
+Run run_once(const Options& o, int run_index) {
+  Run run;
+  const std::string partition =
+      "rstar-service-bench/" + std::to_string(getpid()) + "/" + std::to_string(run_index);
+  const auto task = rstar::core::generate_testbed(rstar::core::TestbedType::rect, 1);
+  rstar::client::ClientOptions co;
+  co.domain = o.domain;
+  co.partitions = {partition};
+  std::size_t path_cells = 0;
+  {
+    ServerProcess server(o, 1, partition);
+    Client client(co);
+    if (!client.wait_for_server(30s)) throw std::runtime_error("rstar-server did not appear");
+    Request inline_grid;
+    inline_grid.query.start = task.start;
+    inline_grid.query.goal = task.goal;
+    inline_grid.query.algorithm = rstar::core::Algorithm::astar;
+    inline_grid.grid = rstar::client::to_occupancy(task.grid);  // a robot's values, converted once
+    run.inline_grid = measure_overhead(client, inline_grid, o.requests);
+    path_cells = client.plan(inline_grid, 30s).path.size();
+
+    client.publish_map("bench-map", 1, task.grid);
+    Request by_ref = inline_grid;
+    by_ref.grid = rstar::client::MapRef{"bench-map", 1};
+    while (client.plan(by_ref, 30s).status == Status::unknown_map) {
+      std::this_thread::sleep_for(1ms);  // the map is on its way
+    }
+    run.by_reference = measure_overhead(client, by_ref, o.requests);
+  }
+  // The payloads: the grid's values (the request is a little more), and the reply's path.
+  run.ping_grid = ddsperf_roundtrip(o, task.grid.cell_count(), 5);
+  run.ping_reply = ddsperf_roundtrip(o, 8 * path_cells + 100, 5);
+
+  // Each service figure right after its in-process twin, so that both see the same machine.
+  const Workload w = make_workload(o);
+  for (const int workers : {1, 2}) {
+    run.in_process[workers] = in_process_throughput(w, workers, o.throughput_requests);
+    ServerProcess server(o, workers, partition + "/tp" + std::to_string(workers));
+    rstar::client::ClientOptions tco = co;
+    tco.partitions = {partition + "/tp" + std::to_string(workers)};
+    Client client(tco);
+    if (!client.wait_for_server(30s)) throw std::runtime_error("rstar-server did not appear");
+    for (std::size_t t = 0; t < w.tasks.size(); ++t)
+      client.publish_map("bench-" + std::to_string(t), 1, w.tasks[t].grid);
+    run.service[workers] = service_throughput(client, w, o.throughput_requests, 4 * workers);
+  }
+  return run;
+}
+
+std::string fixed(double v, int precision = 0) {
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(precision) << v;
+  return s.str();
+}
+
+void print_run(const Run& r, int index) {
+  std::cout << "run " << index << ": overhead p50/p99 us  inline " << fixed(r.inline_grid.p50_us)
+            << "/" << fixed(r.inline_grid.p99_us) << "  by-ref " << fixed(r.by_reference.p50_us)
+            << "/" << fixed(r.by_reference.p99_us) << "  (planning p50 "
+            << fixed(r.inline_grid.planning_p50_us) << " us)  ddsperf rtt p50/p99 us  grid "
+            << fixed(r.ping_grid.p50_us) << "/" << fixed(r.ping_grid.p99_us) << "  reply "
+            << fixed(r.ping_reply.p50_us) << "/" << fixed(r.ping_reply.p99_us) << "\n       "
+            << "throughput req/s  service 1w " << fixed(r.service.at(1).per_second, 1) << " 2w "
+            << fixed(r.service.at(2).per_second, 1) << "  in-process 1t "
+            << fixed(r.in_process.at(1).per_second, 1) << " 2t "
+            << fixed(r.in_process.at(2).per_second, 1) << "  (mean planning us: service "
+            << fixed(r.service.at(1).mean_planning_us) << "/"
+            << fixed(r.service.at(2).mean_planning_us) << ", in-process "
+            << fixed(r.in_process.at(1).mean_planning_us) << "/"
+            << fixed(r.in_process.at(2).mean_planning_us) << ")" << std::endl;
+}
+
+int usage(const char* problem) {
+  std::cerr
+      << "rstar_service_bench: " << problem
+      << "\nusage: rstar_service_bench [--server EXE] [--ddsperf EXE] [--domain D] [--runs R] "
+         "[--requests N] [--throughput-requests M] [--algorithm astar|wastar|rstar] [--costs "
+         "S,D|octile]\n";
+  return 2;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (i + 1 >= argc) return usage(("missing value after " + arg).c_str());
+    const std::string value = argv[++i];
+    if (arg == "--server") {
+      o.server = value;
+    } else if (arg == "--ddsperf") {
+      o.ddsperf = value;
+    } else if (arg == "--domain") {
+      o.domain = static_cast<std::uint32_t>(std::stoul(value));
+    } else if (arg == "--runs") {
+      o.runs = std::stoi(value);
+    } else if (arg == "--requests") {
+      o.requests = std::stoi(value);
+    } else if (arg == "--throughput-requests") {
+      o.throughput_requests = std::stoi(value);
+    } else if (arg == "--algorithm") {
+      o.algorithm = value;
+    } else if (arg == "--costs") {
+      o.costs = value;
+    } else if (arg == "--size") {
+      o.size = std::stoi(value);
+    } else {
+      return usage(("unknown option " + arg).c_str());
+    }
+  }
+  if (std::getenv("CYCLONEDDS_URI") == nullptr) {
+    setenv("CYCLONEDDS_URI", "file://" RSTAR_LOOPBACK_CONFIG, 1);
+  }
+  std::cout << "rstar_service_bench: domain " << o.domain << ", CYCLONEDDS_URI "
+            << std::getenv("CYCLONEDDS_URI") << ", " << o.runs << " runs, " << o.requests
+            << " sequential requests per overhead figure, " << o.throughput_requests
+            << " requests per throughput figure (" << o.algorithm << ", costs " << o.costs
+            << ", on 8 testbed grids " << o.size << "x" << o.size << ", 4 goals each)\n"
+            << "overhead = client end-to-end latency - server planning time, A* across a 501x501 "
+               "testbed grid, one request at a time, server with 1 worker\n";
+  try {
+    std::vector<Run> runs;
+    for (int i = 0; i < o.runs; ++i) {
+      runs.push_back(run_once(o, i));
+      print_run(runs.back(), i);
+    }
+    auto med = [&](auto get) {
+      std::vector<double> v;
+      for (const Run& r : runs)
+        v.push_back(get(r));
+      return median(v);
+    };
+    std::cout << "\nmedians of " << runs.size() << " runs\n"
+              << "  service overhead, inline 501x501 (" << 501 * 501 << " B of occupancy): p50 "
+              << fixed(med([](const Run& r) { return r.inline_grid.p50_us; })) << " us, p99 "
+              << fixed(med([](const Run& r) { return r.inline_grid.p99_us; })) << " us\n"
+              << "  service overhead, map reference:                    p50 "
+              << fixed(med([](const Run& r) { return r.by_reference.p50_us; })) << " us, p99 "
+              << fixed(med([](const Run& r) { return r.by_reference.p99_us; })) << " us\n"
+              << "  ddsperf round trip, " << 501 * 501 << " B each way:            p50 "
+              << fixed(med([](const Run& r) { return r.ping_grid.p50_us; })) << " us, p99 "
+              << fixed(med([](const Run& r) { return r.ping_grid.p99_us; })) << " us\n"
+              << "  ddsperf round trip, reply-sized samples:            p50 "
+              << fixed(med([](const Run& r) { return r.ping_reply.p50_us; })) << " us, p99 "
+              << fixed(med([](const Run& r) { return r.ping_reply.p99_us; })) << " us\n"
+              << "  throughput: service 1 worker "
+              << fixed(med([](const Run& r) { return r.service.at(1).per_second; }), 1)
+              << " req/s, 2 workers "
+              << fixed(med([](const Run& r) { return r.service.at(2).per_second; }), 1)
+              << " req/s; in-process 1 thread "
+              << fixed(med([](const Run& r) { return r.in_process.at(1).per_second; }), 1)
+              << ", 2 threads "
+              << fixed(med([](const Run& r) { return r.in_process.at(2).per_second; }), 1) << "\n"
+              << "  ratios (per run, then median): service 2w/1w "
+              << fixed(med([](const Run& r) {
+                         return r.service.at(2).per_second / r.service.at(1).per_second;
+                       }),
+                       2)
+              << "x; service/in-process 1w "
+              << fixed(med([](const Run& r) {
+                         return r.service.at(1).per_second / r.in_process.at(1).per_second;
+                       }) * 100,
+                       1)
+              << " %, 2w "
+              << fixed(med([](const Run& r) {
+                         return r.service.at(2).per_second / r.in_process.at(2).per_second;
+                       }) * 100,
+                       1)
+              << " %; in-process 2t/1t "
+              << fixed(med([](const Run& r) {
+                         return r.in_process.at(2).per_second / r.in_process.at(1).per_second;
+                       }),
+                       2)
+              << "x\n";
+  } catch (const std::exception& e) {
+    std::cerr << "rstar_service_bench: " << e.what() << '\n';
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,23 @@
+# rstar::client and rstar-client's DDS path against an in-process rstar::server, on real Cyclone DDS
+# over loopback (CYCLONEDDS_URI is set by rstar_add_test); each test uses its own domain id
+# (180..219) and a partition unique to its process.
+rstar_add_test(client_dds_test test_client.cpp ../wire/tsan_suppressions.cpp
+  LIBS rstar::client rstar::server Threads::Threads)
+rstar_add_test(client_cli_dds_test test_cli_dds.cpp ../wire/tsan_suppressions.cpp
+  LIBS rstar_cli rstar::client rstar::server nlohmann_json::nlohmann_json Threads::Threads)
+
+# The installed package: cmake --install into a scratch prefix, then a project outside rstar
+# configures, builds and runs against it (tests/consumer).
+add_test(NAME rstar_consumer_builds_against_the_install
+  COMMAND ${CMAKE_COMMAND}
+    -DBUILD_DIR=${PROJECT_BINARY_DIR}
+    -DCONSUMER_DIR=${PROJECT_SOURCE_DIR}/tests/consumer
+    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer
+    -DGENERATOR=${CMAKE_GENERATOR}
+    -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
+    -DDOMAIN=219
+    -P ${PROJECT_SOURCE_DIR}/tests/consumer/check_consumer.cmake)
+set_tests_properties(rstar_consumer_builds_against_the_install PROPERTIES
+  TIMEOUT 600
+  ENVIRONMENT_MODIFICATION
+    "CYCLONEDDS_URI=set:file://${PROJECT_SOURCE_DIR}/idl/cyclonedds-loopback.xml")

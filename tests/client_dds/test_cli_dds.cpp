@@ -1,0 +1,243 @@
+// rstar-client's DDS path end to end, in-process through run_cli against an in-process server:
+// the same output as --local apart from times, status, and the exit codes of a missing server,
+// a refused request and options the service cannot honour.
+
+#include <gtest/gtest.h>
+#include <stdlib.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "cli/run_cli.hpp"
+#include "client_dds_util.hpp"
+#include "rstar/core/map_io.hpp"
+#include "rstar/core/testbed.hpp"
+
+namespace rstar::cli {
+namespace {
+
+namespace fs = std::filesystem;
+using client::test::server_options;
+using client::test::start_server;
+using client::test::unique_partition;
+using nlohmann::json;
+
+constexpr std::uint32_t kDomain = 200;  // test_cli_dds uses 200..215
+
+struct CliRun {
+  int code = -1;
+  std::string out;
+  std::string err;
+};
+
+CliRun run(const std::vector<std::string>& args) {
+  std::ostringstream out;
+  std::ostringstream err;
+  CliRun r;
+  r.code = run_cli(args, out, err);
+  r.out = out.str();
+  r.err = err.str();
+  return r;
+}
+
+std::vector<std::string> with(std::vector<std::string> args, const std::vector<std::string>& more) {
+  args.insert(args.end(), more.begin(), more.end());
+  return args;
+}
+
+/// A testbed map and its scenario in a folder of their own.
+class CliDds : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("rstar-cli-dds-" + std::to_string(::getpid()) + "-" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_);
+    core::TestbedOptions o;
+    o.size = 101;
+    task_ = core::generate_testbed(core::TestbedType::rect, 11, o);
+    map_ = (dir_ / "bed.map").string();
+    core::write_movingai_map(task_.grid, map_);
+    std::vector<core::ScenarioProblem> problems;
+    for (std::int32_t i = 0; i < 6; ++i) {
+      core::ScenarioProblem p;
+      p.map = "bed.map";
+      p.map_width = p.map_height = 101;
+      p.start = task_.start;
+      p.goal = task_.goal;
+      p.goal.y = (task_.goal.y + 7 * i) % 101;
+      if (!task_.grid.is_free(p.goal)) p.goal = task_.goal;
+      problems.push_back(p);
+    }
+    scen_ = (dir_ / "bed.map.scen").string();
+    core::write_movingai_scen(problems, scen_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  std::vector<std::string> service(std::uint32_t domain, const std::string& partition) const {
+    return {"--domain", std::to_string(domain), "--partition", partition};
+  }
+  std::string cell(core::Cell c) const { return std::to_string(c.x) + "," + std::to_string(c.y); }
+
+  fs::path dir_;
+  core::TestbedTask task_;
+  std::string map_;
+  std::string scen_;
+};
+
+json without_times(json j) {
+  if (j.is_array()) {
+    for (auto& e : j)
+      e = without_times(e);
+  } else if (j.is_object()) {
+    j.erase("time_us");
+  }
+  return j;
+}
+
+TEST_F(CliDds, PlanPrintsTheSameJsonOverDdsAsLocally) {
+  const std::string partition = unique_partition();
+  const auto server = start_server(server_options(kDomain, partition));
+  for (const char* algorithm : {"astar", "wastar", "rstar"}) {
+    for (const char* variant : {"tail_safe", "paper"}) {
+      if (std::string(algorithm) != "rstar" && std::string(variant) == "paper") continue;
+      SCOPED_TRACE(std::string(algorithm) + " " + variant);
+      const std::vector<std::string> args = {
+          "plan",   "--map",          map_, "--start", cell(task_.start),
+          "--goal", cell(task_.goal), "-a", algorithm, "--variant",
+          variant,  "--seed",         "9",  "-f",      "json"};
+      const CliRun local = run(with(args, {"--local"}));
+      const CliRun remote = run(with(args, service(kDomain, partition)));
+      ASSERT_EQ(local.code, kExitOk) << local.err;
+      ASSERT_EQ(remote.code, kExitOk) << remote.err;
+      EXPECT_EQ(without_times(json::parse(remote.out)), without_times(json::parse(local.out)));
+      EXPECT_TRUE(json::parse(remote.out)["valid"].get<bool>());
+    }
+  }
+  // Text too, apart from the time line.
+  const std::vector<std::string> args = {
+      "plan", "--map", map_, "--start", cell(task_.start), "--goal", cell(task_.goal)};
+  auto drop_time = [](const std::string& text) {
+    std::istringstream in(text);
+    std::string kept;
+    for (std::string line; std::getline(in, line);)
+      if (line.find("time") == std::string::npos) kept += line + "\n";
+    return kept;
+  };
+  const CliRun local = run(with(args, {"--local"}));
+  const CliRun remote = run(with(args, service(kDomain, partition)));
+  ASSERT_EQ(remote.code, kExitOk) << remote.err;
+  EXPECT_EQ(drop_time(remote.out), drop_time(local.out));
+}
+
+TEST_F(CliDds, ScenPrintsTheSameRowsOverDdsAsLocally) {
+  const std::string partition = unique_partition();
+  const auto server = start_server(server_options(kDomain + 1, partition));
+  const std::vector<std::string> args = {"scen", "--map", map_, "--scen", scen_, "-f", "json"};
+  const CliRun local = run(with(args, {"--local"}));
+  const CliRun remote =
+      run(with(with(args, service(kDomain + 1, partition)), {"--in-flight", "4"}));
+  ASSERT_EQ(local.code, kExitOk) << local.err;
+  ASSERT_EQ(remote.code, kExitOk) << remote.err;
+  const json l = json::parse(local.out);
+  ASSERT_EQ(l.size(), 6u);
+  EXPECT_EQ(without_times(json::parse(remote.out)), without_times(l));
+}
+
+TEST_F(CliDds, StatusListsTheServer) {
+  const std::string partition = unique_partition();
+  server::ServerOptions so = server_options(kDomain + 2, partition, 1);
+  so.server_id = "cli-status-server";
+  const auto server = start_server(so);
+  const CliRun text = run(with({"status", "--wait-ms", "20000"}, service(kDomain + 2, partition)));
+  ASSERT_EQ(text.code, kExitOk) << text.err;
+  EXPECT_EQ(text.out.rfind("SERVER", 0), 0u) << text.out;
+  EXPECT_NE(text.out.find("cli-status-server"), std::string::npos) << text.out;
+
+  const CliRun j =
+      run(with({"status", "-f", "json", "--wait-ms", "20000"}, service(kDomain + 2, partition)));
+  ASSERT_EQ(j.code, kExitOk) << j.err;
+  const json list = json::parse(j.out);
+  ASSERT_EQ(list.size(), 1u);
+  EXPECT_EQ(list[0]["server_id"], "cli-status-server");
+  EXPECT_EQ(list[0]["workers"], 1);
+  EXPECT_EQ(list[0]["queue_capacity"], 64);
+}
+
+TEST_F(CliDds, WithoutAServerPlanScenAndStatusExitUnavailable) {
+  const auto where = service(kDomain + 3, unique_partition());
+  const CliRun plan = run(with({"plan", "--map", map_, "--start", cell(task_.start), "--goal",
+                                cell(task_.goal), "--server-wait-ms", "200"},
+                               where));
+  EXPECT_EQ(plan.code, kExitUnavailable);
+  EXPECT_NE(plan.err.find("no rstar server found within 200 ms on domain 203"), std::string::npos)
+      << plan.err;
+  EXPECT_TRUE(plan.out.empty());
+  const CliRun scen = run(with({"scen", "--map", map_, "--server-wait-ms", "100"}, where));
+  EXPECT_EQ(scen.code, kExitUnavailable);
+  const CliRun status = run(with({"status", "--wait-ms", "100", "-f", "json"}, where));
+  EXPECT_EQ(status.code, kExitUnavailable);
+  EXPECT_EQ(json::parse(status.out), json::array());
+}
+
+TEST_F(CliDds, TheDomainComesFromRstarDomainToo) {
+  const std::string partition = unique_partition();
+  const auto server = start_server(server_options(kDomain + 4, partition));
+  ASSERT_EQ(::setenv("RSTAR_DOMAIN", std::to_string(kDomain + 4).c_str(), 1), 0);
+  ASSERT_EQ(::setenv("RSTAR_PARTITIONS", partition.c_str(), 1), 0);
+  const CliRun r = run({"plan", "--map", map_, "--start", cell(task_.start), "--goal",
+                        cell(task_.goal), "-f", "json"});
+  ::unsetenv("RSTAR_DOMAIN");
+  ::unsetenv("RSTAR_PARTITIONS");
+  ASSERT_EQ(r.code, kExitOk) << r.err;
+  EXPECT_EQ(json::parse(r.out)["status"], "ok");
+}
+
+TEST_F(CliDds, ARefusedRequestExitsRejected) {
+  const std::string partition = unique_partition();
+  server::ServerOptions so = server_options(kDomain + 5, partition);
+  so.max_cells = 100;  // the 101x101 map is over it
+  const auto server = start_server(so);
+  const CliRun r =
+      run(with({"plan", "--map", map_, "--start", cell(task_.start), "--goal", cell(task_.goal)},
+               service(kDomain + 5, partition)));
+  EXPECT_EQ(r.code, kExitRejected);
+  EXPECT_NE(r.err.find("answered grid_too_large"), std::string::npos) << r.err;
+  EXPECT_TRUE(r.out.empty());
+
+  const CliRun scen =
+      run(with({"scen", "--map", map_, "-n", "2"}, service(kDomain + 5, partition)));
+  EXPECT_EQ(scen.code, kExitRejected);
+  EXPECT_NE(scen.err.find("problem 0: the server"), std::string::npos) << scen.err;
+}
+
+TEST_F(CliDds, PlanningOutcomesExitAsLocally) {
+  const std::string partition = unique_partition();
+  const auto server = start_server(server_options(kDomain + 6, partition));
+  // A blocked goal: goal_invalid, exit 1 both ways.
+  core::Cell blocked{};
+  for (std::int32_t x = 0; x < 101; ++x)
+    if (task_.grid.is_blocked({x, 50})) blocked = {x, 50};
+  const std::vector<std::string> args = {
+      "plan", "--map", map_, "--start", cell(task_.start), "--goal", cell(blocked), "-f", "json"};
+  const CliRun local = run(with(args, {"--local"}));
+  const CliRun remote = run(with(args, service(kDomain + 6, partition)));
+  EXPECT_EQ(local.code, kExitNotOk);
+  EXPECT_EQ(remote.code, kExitNotOk) << remote.err;
+  EXPECT_EQ(without_times(json::parse(remote.out)), without_times(json::parse(local.out)));
+}
+
+TEST_F(CliDds, MaxExpansionsIsLocalOnly) {
+  const CliRun r =
+      run({"plan", "--map", map_, "--start", cell(task_.start), "--goal", cell(task_.goal),
+           "--max-expansions", "10", "--domain", std::to_string(kDomain + 7)});
+  EXPECT_EQ(r.code, kExitUsage);
+  EXPECT_NE(r.err.find("--max-expansions"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace rstar::cli
