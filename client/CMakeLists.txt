@@ -18,6 +18,10 @@ target_link_libraries(rstar_client
 install(TARGETS rstar_client EXPORT rstarTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 
+# rstar::records (Protobuf records of the experiment and the load tool) is linked privately: no
+# Protobuf type appears in a cli/ header.
+add_subdirectory(records)
+
 add_library(rstar_cli STATIC
   cli/run_cli.cpp
   cli/planner_options.cpp
@@ -28,12 +32,17 @@ add_library(rstar_cli STATIC
   cli/scen_command.cpp
   cli/generate_command.cpp
   cli/status_command.cpp
-  cli/service.cpp)
+  cli/service.cpp
+  cli/experiment_plan.cpp
+  cli/experiment_run.cpp
+  cli/experiment_report.cpp
+  cli/experiment_plots.cpp
+  cli/experiment_command.cpp)
 # The CLI's headers are private to the tool and its tests: included as "cli/...".
 target_include_directories(rstar_cli PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)
 target_link_libraries(rstar_cli
   PUBLIC rstar::core rstar::client
-  PRIVATE rstar_build_flags Threads::Threads CLI11::CLI11 nlohmann_json::nlohmann_json
+  PRIVATE rstar_build_flags rstar::records Threads::Threads CLI11::CLI11 nlohmann_json::nlohmann_json
     spdlog::spdlog PkgConfig::STB)
 target_compile_definitions(rstar_cli PRIVATE RSTAR_VERSION="${PROJECT_VERSION}")
 

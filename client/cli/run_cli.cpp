@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "cli/commands.hpp"
+#include "cli/experiment_command.hpp"
 #include "rstar/core/map_io.hpp"
 
 namespace rstar::cli {
@@ -61,6 +62,8 @@ int run_cli(std::span<const std::string> args, std::ostream& out, std::ostream& 
     CLI::App* generate_app = add_generate_command(app, generate);
     StatusCommand status;
     CLI::App* status_app = add_status_command(app, status);
+    ExperimentCommand experiment;
+    CLI::App* experiment_app = add_experiment_command(app, experiment);
 
     try {
       // CLI11 takes the arguments in reverse order.
@@ -77,6 +80,7 @@ int run_cli(std::span<const std::string> args, std::ostream& out, std::ostream& 
     if (scen_app->parsed()) return run_scen(scen, context);
     if (generate_app->parsed()) return run_generate(generate, context);
     if (status_app->parsed()) return run_status(status, context);
+    if (experiment_app->parsed()) return run_experiment(experiment, context);
     err << "error: no command given\n";
     return kExitUsage;
   } catch (const InputError& e) {

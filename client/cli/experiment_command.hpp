@@ -1,0 +1,59 @@
+#pragma once
+// `rstar-client experiment`: the seed paper's parameter study in one command — plan, run (on the
+// local worker pool), resume, and write records, CSV, report and plots into --out.
+
+#include <cstdint>
+#include <functional>
+#include <stop_token>
+#include <string>
+#include <vector>
+
+#include "cli/commands.hpp"
+#include "cli/experiment_plan.hpp"
+
+namespace CLI {
+class App;
+}
+
+namespace rstar::cli {
+
+struct ExperimentCommand {
+  bool local = false;  ///< the default; accepted for symmetry with the other commands
+  bool remote = false;
+  std::string out;
+  bool quick = false;
+  std::vector<std::string> series;
+  std::vector<std::string> types;
+  std::string grids;  ///< "N" (the first N per type) or "A-B" (indices A..B); empty = 70
+  std::int32_t seeds = 1;
+  std::vector<std::string> variants = {"paper", "tail_safe"};
+  std::int64_t run_timeout_ms = kDefaultRunTimeoutMs;
+  std::size_t jobs = 0;  ///< 0 = one worker per usable core
+  std::string maps = "../shared/maps/movingai/street";
+  bool resume = false;
+  bool quiet = false;
+  bool no_plots = false;
+  bool mask_times = false;
+};
+
+/// In-process hooks for tests.
+struct ExperimentHooks {
+  /// Called on a worker thread just before each run is planned.
+  std::function<void(const PlannedRun&)> before_run;
+  /// Interrupts the experiment after the runs in flight, as a kill would (minus the torn record).
+  std::stop_token stop;
+};
+
+CLI::App* add_experiment_command(CLI::App& app, ExperimentCommand& command);
+
+/// The design the options describe. Throws InputError for a bad --grids, --series, --types or
+/// --variants.
+ExperimentDesign design_of(const ExperimentCommand& command);
+
+/// Exit codes: 0 done; 1 interrupted (rerun with --resume); 2 bad options or records of another
+/// design; 3 --remote (not built yet) or gnuplot missing (everything else is written); 4 an
+/// invalid path or an internal error.
+int run_experiment(const ExperimentCommand& command, Context& context,
+                   const ExperimentHooks& hooks = {});
+
+}  // namespace rstar::cli

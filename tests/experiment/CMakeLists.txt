@@ -1,0 +1,10 @@
+# The experiment command: records files, plan expansion, the --quick run end to end, and resume
+# after an interruption, a torn record and a real SIGKILL (of the rstar-client executable).
+rstar_add_test(rstar_experiment_tests
+  test_records.cpp
+  test_plan.cpp
+  test_experiment.cpp
+  LIBS rstar_cli rstar::records spdlog::spdlog Threads::Threads)
+add_dependencies(rstar_experiment_tests rstar-client)
+target_compile_definitions(rstar_experiment_tests PRIVATE
+  RSTAR_CLIENT_EXE="$<TARGET_FILE:rstar-client>")
