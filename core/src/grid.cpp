@@ -28,6 +28,25 @@ void Grid::set_blocked(Cell c, bool blocked) {
   v = want;
 }
 
+void Grid::assign_row(std::int32_t y, std::span<const std::uint8_t> blocked) {
+  if (y < 0 || y >= height_) throw std::out_of_range("row outside the grid");
+  if (blocked.size() != static_cast<std::size_t>(width_)) {
+    throw std::out_of_range("row of " + std::to_string(blocked.size()) + " cells for a grid " +
+                            std::to_string(width_) + " wide");
+  }
+  std::uint8_t* row = cells_.data() + raw_index({0, y});
+  std::size_t was = 0;
+  std::size_t now = 0;
+  // Branch-free, so that the compiler vectorises it: grids arrive by the megabyte.
+  for (std::size_t x = 0; x < blocked.size(); ++x) {
+    const std::uint8_t v = blocked[x] != 0 ? kBlocked : kFree;
+    was += row[x];
+    now += v;
+    row[x] = v;
+  }
+  blocked_ = blocked_ - was + now;
+}
+
 double Grid::blocked_fraction() const {
   return cell_count() == 0 ? 0.0
                            : static_cast<double>(blocked_) / static_cast<double>(cell_count());

@@ -315,20 +315,32 @@ Grid grid_from_occupancy(std::span<const std::int8_t> values, std::int32_t width
                                 std::to_string(height) + " needs " + std::to_string(expected) +
                                 " values, got " + std::to_string(values.size()));
   }
-  for (std::size_t i = 0; i < values.size(); ++i) {
-    if (values[i] < -1 || values[i] > 100) {
-      throw std::invalid_argument("occupancy value " + std::to_string(values[i]) + " at index " +
-                                  std::to_string(i) + " is outside -1..100");
-    }
-  }
+  // Two branch-free passes per row (the compiler vectorises both): a grid of millions of cells
+  // arrives with every request that sends one inline.
   Grid grid(width, height);
-  std::size_t i = 0;
+  const auto w = static_cast<std::size_t>(width);
+  const std::int8_t threshold = options.occupied_threshold;
+  const std::uint8_t unknown = options.unknown_is_blocked ? 1 : 0;
+  std::vector<std::uint8_t> row(w);
   for (std::int32_t y = 0; y < height; ++y) {
-    for (std::int32_t x = 0; x < width; ++x, ++i) {
-      const std::int8_t v = values[i];
-      const bool blocked = v == -1 ? options.unknown_is_blocked : v >= options.occupied_threshold;
-      if (blocked) grid.set_blocked({x, y}, true);
+    const std::int8_t* in = values.data() + static_cast<std::size_t>(y) * w;
+    std::uint8_t out_of_range = 0;
+    for (std::size_t x = 0; x < w; ++x) {
+      const std::int8_t v = in[x];
+      out_of_range |= static_cast<std::uint8_t>((v < -1) | (v > 100));
+      // -1 (unknown) follows its own rule, whatever the threshold.
+      row[x] = static_cast<std::uint8_t>(((v >= threshold) & (v >= 0)) | ((v < 0) & unknown));
     }
+    if (out_of_range != 0) {
+      for (std::size_t x = 0; x < w; ++x) {
+        if (in[x] < -1 || in[x] > 100) {
+          throw std::invalid_argument("occupancy value " + std::to_string(in[x]) + " at index " +
+                                      std::to_string(static_cast<std::size_t>(y) * w + x) +
+                                      " is outside -1..100");
+        }
+      }
+    }
+    grid.assign_row(y, row);
   }
   return grid;
 }

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <set>
+#include <vector>
 
 #include "rstar/core/cost_model.hpp"
 #include "rstar/core/grid.hpp"
@@ -49,6 +50,33 @@ TEST(Grid, IndexRoundTripAndBlockedCount) {
   EXPECT_EQ(g.blocked_count(), 1u);
   EXPECT_DOUBLE_EQ(g.blocked_fraction(), 1.0 / 28.0);
   EXPECT_THROW(g.set_blocked({7, 0}, true), std::out_of_range);
+}
+
+TEST(Grid, AssignRowAgreesWithSetBlockedCellByCell) {
+  Rng rng(41);
+  Grid bulk(37, 9);
+  Grid single(37, 9);
+  std::vector<std::uint8_t> row(37);
+  for (int round = 0; round < 3; ++round) {  // rows are overwritten: counts must follow
+    for (int y = 0; y < 9; ++y) {
+      for (int x = 0; x < 37; ++x) {
+        // Any nonzero flag blocks, not only 1.
+        row[static_cast<std::size_t>(x)] =
+            static_cast<std::uint8_t>(rng.below(3) == 0 ? 1 + rng.below(255) : 0);
+        single.set_blocked({x, y}, row[static_cast<std::size_t>(x)] != 0);
+      }
+      bulk.assign_row(y, row);
+    }
+    EXPECT_EQ(bulk, single);
+    EXPECT_EQ(bulk.blocked_count(), single.blocked_count());
+  }
+  // The border stays blocked.
+  EXPECT_TRUE(bulk.is_blocked({-1, 4}));
+  EXPECT_EQ(bulk.padded_data()[bulk.raw_index({36, 4}) + 1], Grid::kBlocked);
+  EXPECT_THROW(bulk.assign_row(9, row), std::out_of_range);
+  EXPECT_THROW(bulk.assign_row(-1, row), std::out_of_range);
+  row.pop_back();
+  EXPECT_THROW(bulk.assign_row(0, row), std::out_of_range);
 }
 
 TEST(Grid, RejectsBadSizes) {

@@ -4,6 +4,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 namespace rstar::core {
@@ -40,6 +41,10 @@ class Grid {
   bool is_free(Cell c) const { return in_bounds(c) && cells_[raw_index(c)] == kFree; }
   bool is_blocked(Cell c) const { return !is_free(c); }
   void set_blocked(Cell c, bool blocked);
+  /// Sets row y from one flag per cell (nonzero = blocked): the bulk form of set_blocked, for
+  /// grids built from a raster. Throws std::out_of_range for a row outside the grid or a span
+  /// whose size is not width().
+  void assign_row(std::int32_t y, std::span<const std::uint8_t> blocked);
 
   std::size_t blocked_count() const { return blocked_; }
   double blocked_fraction() const;
