@@ -10,7 +10,10 @@
 //
 //   rstar_service_bench [--server EXE] [--ddsperf EXE] [--domain D] [--runs R] [--requests N]
 //                       [--throughput-requests M] [--algorithm astar|wastar|rstar]
-//                       [--costs S,D|octile] [--size N]
+//                       [--costs S,D|octile] [--size N] [--routing]
+//  --routing: instead, the cost of rstar's reply routing (every client of the partition receives
+//  every reply and its reader's client-id filter drops the others') against a reply reaching only
+//  the client that asked, with 0, 8 and 32 idle clients.
 //
 // CYCLONEDDS_URI is used as set; when unset, the loopback configuration of the source tree.
 
@@ -31,7 +34,9 @@
 #include <future>
 #include <iomanip>
 #include <iostream>
+#include <iterator>
 #include <map>
+#include <memory>
 #include <optional>
 #include <regex>
 #include <sstream>
@@ -66,6 +71,8 @@ struct Options {
   std::string algorithm = "astar";
   std::string costs = "10,14";
   std::int32_t size = 501;  ///< of the throughput workload's grids
+  /// --routing: measure reply routing (filter vs. per-client partition) instead.
+  bool routing = false;
 };
 
 double percentile(std::vector<double> v, double p) {
@@ -106,6 +113,7 @@ class Child {
     pid_ = -1;
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   }
+  pid_t pid() const { return pid_; }
   void stop() {
     if (pid_ <= 0) return;
     kill(pid_, SIGTERM);
@@ -130,6 +138,20 @@ class ServerProcess {
                 "--workers", std::to_string(workers), "--queue", "1024", "--log-level", "warn",
                 "--status-period-ms", "1000"},
                log_) {}
+  /// CPU time (user + system) the server process has used so far.
+  double cpu_us() const {
+    std::ifstream stat("/proc/" + std::to_string(child_.pid()) + "/stat");
+    std::string text((std::istreambuf_iterator<char>(stat)), std::istreambuf_iterator<char>());
+    // Fields after the command name (which may hold spaces) in parentheses; utime and stime are
+    // the 14th and 15th fields of the line, in clock ticks.
+    std::istringstream rest(text.substr(text.rfind(')') + 2));
+    std::string field;
+    for (int i = 3; i < 14; ++i)
+      rest >> field;
+    double utime = 0, stime = 0;
+    rest >> utime >> stime;
+    return (utime + stime) * 1e6 / static_cast<double>(sysconf(_SC_CLK_TCK));
+  }
 
  private:
   fs::path log_;
@@ -363,6 +385,90 @@ std::string fixed(double v, int precision = 0) {
   return s.str();
 }
 
+/// Reply routing: the cost of a reply reaching every client of the partition and being dropped by
+/// all but one (rstar's design: one reply writer, a client-id filter on each client's reader)
+/// against a reply reaching only the client that asked (what a per-client reply partition would
+/// give). `bystanders` idle clients sit either on the server's partition (they receive and drop
+/// every reply) or on partitions of their own (they receive nothing).
+struct Routing {
+  int bystanders = 0;
+  bool shared = false;
+  Overhead overhead;
+  double server_cpu_us_per_request = 0;
+};
+
+Routing measure_routing(const Options& o, int bystanders, bool shared,
+                        const std::string& partition) {
+  const auto task = rstar::core::generate_testbed(rstar::core::TestbedType::rect, 1);
+  ServerProcess server(o, 1, partition);
+  rstar::client::ClientOptions co;
+  co.domain = o.domain;
+  co.partitions = {partition};
+  Client client(co);
+  if (!client.wait_for_server(30s)) throw std::runtime_error("rstar-server did not appear");
+  std::vector<std::unique_ptr<Client>> idle;
+  for (int i = 0; i < bystanders; ++i) {
+    rstar::client::ClientOptions bo = co;
+    if (!shared) bo.partitions = {partition + "/alone/" + std::to_string(i)};
+    idle.push_back(std::make_unique<Client>(bo));
+    if (shared && !idle.back()->wait_for_server(30s)) throw std::runtime_error("no match");
+  }
+  client.publish_map("routing-map", 1, task.grid);
+  Request by_ref;
+  by_ref.query.start = task.start;
+  by_ref.query.goal = task.goal;
+  by_ref.query.algorithm = rstar::core::Algorithm::astar;
+  by_ref.grid = rstar::client::MapRef{"routing-map", 1};
+  while (client.plan(by_ref, 30s).status == Status::unknown_map)
+    std::this_thread::sleep_for(1ms);
+  std::this_thread::sleep_for(200ms);  // discovery traffic settles
+  const double cpu0 = server.cpu_us();
+  Routing r;
+  r.bystanders = bystanders;
+  r.shared = shared;
+  r.overhead = measure_overhead(client, by_ref, o.requests);
+  // measure_overhead plans 20 warm-up requests, then o.requests.
+  r.server_cpu_us_per_request = (server.cpu_us() - cpu0) / (o.requests + 20);
+  return r;
+}
+
+void run_routing(const Options& o) {
+  std::cout << "reply routing: A* by map reference, one request at a time, server with 1 worker; "
+               "bystanders = idle clients on the server's partition (each receives and drops every "
+               "reply: rstar's filter) or on partitions of their own (a reply reaches only the "
+               "client that asked: the per-client-partition design)\n";
+  std::map<std::pair<int, bool>, std::vector<Routing>> all;
+  for (int run = 0; run < o.runs; ++run) {
+    for (const int n : {0, 8, 32}) {
+      for (const bool shared : {true, false}) {
+        if (n == 0 && !shared) continue;
+        const std::string partition = "rstar-service-bench/" + std::to_string(getpid()) +
+                                      "/routing/" + std::to_string(run) + "/" + std::to_string(n) +
+                                      (shared ? "s" : "a");
+        const Routing r = measure_routing(o, n, shared, partition);
+        all[{n, shared}].push_back(r);
+        std::cout << "run " << run << ": " << n << " bystanders "
+                  << (shared ? "sharing the partition" : "elsewhere            ")
+                  << "  overhead p50/p99 us " << fixed(r.overhead.p50_us) << "/"
+                  << fixed(r.overhead.p99_us) << "  server CPU us/request "
+                  << fixed(r.server_cpu_us_per_request) << std::endl;
+      }
+    }
+  }
+  std::cout << "\nmedians of " << o.runs << " runs\n";
+  for (const auto& [key, rs] : all) {
+    std::vector<double> p50, cpu;
+    for (const Routing& r : rs) {
+      p50.push_back(r.overhead.p50_us);
+      cpu.push_back(r.server_cpu_us_per_request);
+    }
+    std::cout << "  " << key.first << " bystanders "
+              << (key.second ? "sharing the partition" : "elsewhere            ")
+              << ": overhead p50 " << fixed(median(p50)) << " us, server CPU " << fixed(median(cpu))
+              << " us/request\n";
+  }
+}
+
 void print_run(const Run& r, int index) {
   std::cout << "run " << index << ": overhead p50/p99 us  inline " << fixed(r.inline_grid.p50_us)
             << "/" << fixed(r.inline_grid.p99_us) << "  by-ref " << fixed(r.by_reference.p50_us)
@@ -385,7 +491,7 @@ int usage(const char* problem) {
       << "rstar_service_bench: " << problem
       << "\nusage: rstar_service_bench [--server EXE] [--ddsperf EXE] [--domain D] [--runs R] "
          "[--requests N] [--throughput-requests M] [--algorithm astar|wastar|rstar] [--costs "
-         "S,D|octile]\n";
+         "S,D|octile] [--size N] [--routing]\n";
   return 2;
 }
 
@@ -395,6 +501,10 @@ int main(int argc, char** argv) {
   Options o;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
+    if (arg == "--routing") {
+      o.routing = true;
+      continue;
+    }
     if (i + 1 >= argc) return usage(("missing value after " + arg).c_str());
     const std::string value = argv[++i];
     if (arg == "--server") {
@@ -430,6 +540,10 @@ int main(int argc, char** argv) {
             << "overhead = client end-to-end latency - server planning time, A* across a 501x501 "
                "testbed grid, one request at a time, server with 1 worker\n";
   try {
+    if (o.routing) {
+      run_routing(o);
+      return 0;
+    }
     std::vector<Run> runs;
     for (int i = 0; i < o.runs; ++i) {
       runs.push_back(run_once(o, i));
