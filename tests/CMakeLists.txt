@@ -9,6 +9,11 @@ set(RSTAR_MAPS_DIR "${PROJECT_SOURCE_DIR}/../shared/maps" CACHE PATH "Benchmark 
 function(rstar_add_test name)
   cmake_parse_arguments(ARG "" "" "LIBS" ${ARGN})
   add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
+  # Under TSan every test carries the Cyclone suppressions (tests/wire/tsan_suppressions.cpp),
+  # whether or not it lists them: any test may create a participant.
+  if(RSTAR_SANITIZE MATCHES "thread" AND NOT ARG_UNPARSED_ARGUMENTS MATCHES "tsan_suppressions")
+    target_sources(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/wire/tsan_suppressions.cpp)
+  endif()
   target_link_libraries(${name} PRIVATE rstar_build_flags rstar_test_support GTest::gtest_main
     ${ARG_LIBS})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
@@ -31,3 +36,4 @@ add_subdirectory(wire)
 add_subdirectory(server)
 add_subdirectory(experiment)
 add_subdirectory(client_dds)
+add_subdirectory(docker)
