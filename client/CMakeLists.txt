@@ -48,4 +48,8 @@ target_compile_definitions(rstar_cli PRIVATE RSTAR_VERSION="${PROJECT_VERSION}")
 
 add_executable(rstar-client main.cpp)
 target_link_libraries(rstar-client PRIVATE rstar_build_flags rstar_cli)
+if(RSTAR_SANITIZE MATCHES "thread")
+  # As rstar-server: Cyclone DDS is not built with TSan (see tests/wire/tsan_suppressions.cpp).
+  target_sources(rstar-client PRIVATE ${PROJECT_SOURCE_DIR}/tests/wire/tsan_suppressions.cpp)
+endif()
 install(TARGETS rstar-client RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

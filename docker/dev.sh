@@ -2,8 +2,8 @@
 # rstar on a Debian bookworm machine, from nothing but the base system.
 #   docker/dev.sh deps    install the Debian packages rstar needs (the Dockerfile runs this too)
 #   docker/dev.sh build   deps + a release build in build/release
-#   docker/dev.sh demo    build + the main job: plan on a Moving AI map and on the seed's testbed
-#   docker/dev.sh test    deps + release and sanitizer builds, every test, the format check
+#   docker/dev.sh demo    build + the main job: rstar-server and rstar-client planning over DDS
+#   docker/dev.sh test    deps + release, ASan+UBSan and TSan builds, every test, the format check
 # Run as root (or with sudo available). Nothing but Debian packages is downloaded.
 set -euo pipefail
 
@@ -49,19 +49,42 @@ build_release() {
 }
 
 demo() {
-  local bin=$root/build/release/client/rstar-client
+  local bin=$root/build/release
+  local client=$bin/client/rstar-client server=$bin/server/rstar-server
   local map=$root/../shared/maps/movingai/street/Berlin_0_512.map
-  local tmp
+  local domain=${RSTAR_DEMO_DOMAIN:-42}
+  local tmp pid rc
   tmp=$(mktemp -d)
-  echo "== R* (bindings) on the seed's testbed: a generated 501x501 rectangle grid"
-  "$bin" generate --type rect --seed 7 --out "$tmp/rect.map"
-  "$bin" plan --local --map "$tmp/rect.map" --start 0,250 --goal 500,250 --algorithm rstar
+  # The server and the client find each other on loopback (CYCLONEDDS_URI may point elsewhere).
+  export CYCLONEDDS_URI=${CYCLONEDDS_URI:-file://$root/idl/cyclonedds-loopback.xml}
+  echo "== rstar-server on DDS domain $domain (CYCLONEDDS_URI=$CYCLONEDDS_URI)"
+  "$server" --domain "$domain" --log-level info &
+  pid=$!
+  trap 'kill -TERM $pid 2>/dev/null || true' EXIT
+  "$client" status --domain "$domain" --wait-ms 10000
+  echo "== R* (the paper's bindings) over DDS on the seed's testbed: a generated 501x501 rectangle grid"
+  "$client" generate --type rect --seed 7 --out "$tmp/rect.map"
+  "$client" plan --domain "$domain" --map "$tmp/rect.map" --start 0,250 --goal 500,250 --algorithm rstar
+  echo "== A* on the same grid, for reference"
+  "$client" plan --domain "$domain" --map "$tmp/rect.map" --start 0,250 --goal 500,250 --algorithm astar
   if [ -f "$map" ]; then
-    echo "== A* and R* on Moving AI Berlin_0_512 (octile costs), first 5 problems of its scenario file"
-    "$bin" scen --local --map "$map" --scen "$map.scen" --costs octile --algorithm astar --limit 5
-    "$bin" scen --local --map "$map" --scen "$map.scen" --costs octile --algorithm rstar --limit 5
+    echo "== A* and R* over DDS on Moving AI Berlin_0_512 (octile costs), first 5 problems of its scenario file"
+    "$client" scen --domain "$domain" --map "$map" --costs octile --algorithm astar --limit 5
+    "$client" scen --domain "$domain" --map "$map" --costs octile --algorithm rstar --limit 5
   fi
+  echo "== the server's status after the job"
+  "$client" status --domain "$domain" --wait-ms 3000
+  echo "== SIGTERM: the server answers what it holds and exits"
+  kill -TERM "$pid"
+  rc=0
+  wait "$pid" || rc=$?
+  trap - EXIT
   rm -rf "$tmp"
+  if [ "$rc" -ne 0 ]; then
+    echo "dev.sh: rstar-server exited $rc" >&2
+    return 1
+  fi
+  echo "dev.sh: demo done (rstar-server exited 0)"
 }
 
 format_check() {
@@ -91,6 +114,12 @@ test_all() {
   # The sanitizer build checks every 7th Moving AI scenario line to stay within CI's time.
   RSTAR_SCEN_STRIDE=7 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
     run_tests build/asan
+  # ThreadSanitizer over every suite, the server's and the client library's above all. Cyclone is
+  # not built with TSan; tests/wire/tsan_suppressions.cpp (linked into every test and binary of a
+  # TSan build) silences races between two of Cyclone's own accesses, not rstar's.
+  configure_build build/tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRSTAR_WERROR=ON \
+    -DRSTAR_SANITIZE=thread -DRSTAR_BUILD_BENCHMARKS=OFF -DRSTAR_NATIVE=OFF
+  RSTAR_SCEN_STRIDE=7 TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 run_tests build/tsan
 }
 
 case "${1:-}" in
