@@ -138,19 +138,17 @@ class ServerProcess {
                 "--workers", std::to_string(workers), "--queue", "1024", "--log-level", "warn",
                 "--status-period-ms", "1000"},
                log_) {}
-  /// CPU time (user + system) the server process has used so far.
+  /// CPU time the server process's threads have used so far, in ns resolution (the sum of
+  /// /proc/PID/task/*/schedstat; utime and stime count only clock ticks).
   double cpu_us() const {
-    std::ifstream stat("/proc/" + std::to_string(child_.pid()) + "/stat");
-    std::string text((std::istreambuf_iterator<char>(stat)), std::istreambuf_iterator<char>());
-    // Fields after the command name (which may hold spaces) in parentheses; utime and stime are
-    // the 14th and 15th fields of the line, in clock ticks.
-    std::istringstream rest(text.substr(text.rfind(')') + 2));
-    std::string field;
-    for (int i = 3; i < 14; ++i)
-      rest >> field;
-    double utime = 0, stime = 0;
-    rest >> utime >> stime;
-    return (utime + stime) * 1e6 / static_cast<double>(sysconf(_SC_CLK_TCK));
+    double ns = 0;
+    const fs::path tasks = "/proc/" + std::to_string(child_.pid()) + "/task";
+    for (const auto& task : fs::directory_iterator(tasks)) {
+      std::ifstream stat(task.path() / "schedstat");
+      double on_cpu_ns = 0;
+      if (stat >> on_cpu_ns) ns += on_cpu_ns;
+    }
+    return ns / 1000.0;
   }
 
  private:
