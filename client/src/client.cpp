@@ -45,7 +45,6 @@ constexpr auto kIdleWait = 1s;
 constexpr std::size_t kTakeBatch = 64;
 /// Longer timeouts are cut to this, so that deadlines stay far from the clock's limits.
 constexpr std::chrono::milliseconds kLongestTimeout = std::chrono::hours(24 * 365);
-constexpr std::intptr_t kRepliesToken = 1;
 constexpr std::intptr_t kStatusToken = 2;
 constexpr std::intptr_t kWakeToken = 3;
 
@@ -96,13 +95,17 @@ struct Client::Impl {
         maps(dds(), where()),
         wake(dds()),
         waitset(dds()) {
-    waitset.attach(replies.condition(), kRepliesToken);
+    // Replies are completed from Cyclone's receive thread as they arrive: the waiting call wakes
+    // one thread hand-off sooner than through the dispatcher. Set in the body, when every member
+    // the callback touches exists. The dispatcher still takes any it finds on its rounds.
     waitset.attach(statuses.condition(), kStatusToken);
     waitset.attach(wake, kWakeToken);
+    replies.set_listener([this] { take_replies(); });
     dispatcher = std::thread([this] { dispatch(); });
   }
 
   ~Impl() {
+    replies.clear_listener();  // waits for a callback in progress; none starts after
     {
       std::lock_guard lock(mutex);
       stopping = true;

@@ -201,9 +201,19 @@ struct ReaderOf<Msg>::Impl {
     }
   }
 
+  static void data_available(dds_entity_t /*reader*/, void* arg) noexcept {
+    try {
+      static_cast<Impl*>(arg)->on_data();
+    } catch (...) {
+      // Nothing may cross into Cyclone's receive thread; the next take() sees the samples.
+    }
+  }
+
   std::optional<Guid> client_id;
   dds::Topic<C> topic;
   dds::Entity subscriber;
+  /// Declared before the reader, so that it outlives the reader's listener.
+  std::function<void()> on_data;
   dds::Reader<C> reader;
 };
 
@@ -239,6 +249,20 @@ std::size_t ReaderOf<Msg>::take(std::vector<Received<Msg>>& out, std::size_t max
 template <class Msg>
 const dds::Entity& ReaderOf<Msg>::condition() const {
   return impl_->reader.condition();
+}
+
+template <class Msg>
+void ReaderOf<Msg>::set_listener(std::function<void()> on_data) {
+  // Removed first, so that no callback runs while the function is replaced.
+  impl_->reader.set_data_available(nullptr, nullptr);
+  impl_->on_data = std::move(on_data);
+  if (impl_->on_data) impl_->reader.set_data_available(&Impl::data_available, impl_.get());
+}
+
+template <class Msg>
+void ReaderOf<Msg>::clear_listener() {
+  impl_->reader.set_data_available(nullptr, nullptr);
+  impl_->on_data = nullptr;
 }
 
 template <class Msg>

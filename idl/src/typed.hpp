@@ -184,6 +184,22 @@ class Reader : public Entity {
   /// Holds while the reader has samples; attach it to a WaitSet.
   const ReadCondition& condition() const { return condition_; }
 
+  /// Calls fn(reader, arg) from Cyclone's receive thread when samples arrive (a data-available
+  /// listener), replacing any listener set before; nullptr removes it. Cyclone waits for a
+  /// callback in progress before this returns and before the reader is deleted.
+  void set_data_available(void (*fn)(dds_entity_t, void*), void* arg) {
+    if (fn == nullptr) {
+      check(dds_set_listener(handle(), nullptr), "dds_set_listener");
+      return;
+    }
+    dds_listener_t* listener = dds_create_listener(arg);
+    if (listener == nullptr) throw Error(DDS_RETCODE_OUT_OF_RESOURCES, "dds_create_listener");
+    dds_lset_data_available(listener, fn);
+    const dds_return_t rc = dds_set_listener(handle(), listener);
+    dds_delete_listener(listener);  // the reader keeps its own copy
+    check(rc, "dds_set_listener");
+  }
+
   std::uint32_t matched() const { return matched_count(handle(), DDS_SUBSCRIPTION_MATCHED_STATUS); }
   bool wait_for_writers(std::uint32_t count, std::chrono::nanoseconds timeout) const {
     return wait_for_matched(handle(), DDS_SUBSCRIPTION_MATCHED_STATUS, count, timeout);

@@ -7,6 +7,9 @@
 #include <sys/wait.h>
 
 #include <algorithm>
+#include <atomic>
+#include <condition_variable>
+#include <mutex>
 #include <thread>
 
 #include "rstar/wire/convert.hpp"
@@ -110,6 +113,46 @@ TEST(Endpoints, CancelsArrive) {
   ASSERT_TRUE(take_at_least(participant, reader, got, 1));
   EXPECT_EQ(got[0].msg, (CancelMsg{Guid{7}, 99}));
   EXPECT_THROW(writer.dispose(CancelMsg{}), std::logic_error);
+}
+
+TEST(Endpoints, AListenerTakesSamplesAsTheyArriveUntilCleared) {
+  const auto where = in_partition(unique_partition());
+  dds::Participant participant(kDomain + 11);
+  CancelWriter writer(participant, where);
+  CancelReader reader(participant, where);
+  ASSERT_TRUE(writer.wait_for_readers(1, kPatience));
+  std::mutex m;
+  std::condition_variable cv;
+  std::vector<std::uint64_t> seen;
+  std::atomic<int> calls{0};
+  reader.set_listener([&] {
+    ++calls;
+    std::vector<Received<CancelMsg>> got;
+    reader.take(got);  // from Cyclone's thread, inside the callback
+    std::lock_guard lock(m);
+    for (const auto& r : got)
+      seen.push_back(r.msg.request_id);
+    cv.notify_all();
+  });
+  for (std::uint64_t id = 1; id <= 20; ++id)
+    writer.write(CancelMsg{Guid{3}, id});
+  {
+    std::unique_lock lock(m);
+    ASSERT_TRUE(cv.wait_for(lock, kPatience, [&] { return seen.size() == 20; }));
+    EXPECT_TRUE(std::is_sorted(seen.begin(), seen.end()));
+  }
+  // Cleared: no call after clear_listener returns; the samples wait to be taken instead.
+  reader.clear_listener();
+  const int before = calls.load();
+  writer.write(CancelMsg{Guid{3}, 21});
+  std::vector<Received<CancelMsg>> got;
+  ASSERT_TRUE(take_at_least(participant, reader, got, 1));
+  EXPECT_EQ(got[0].msg.request_id, 21u);
+  EXPECT_EQ(calls.load(), before);
+  {
+    std::lock_guard lock(m);
+    EXPECT_EQ(seen.size(), 20u);
+  }
 }
 
 TEST(Endpoints, LateMapReaderGetsTheNewestVersionOfEachMap) {

@@ -9,6 +9,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -125,6 +126,12 @@ class ReaderOf {
   std::size_t take(std::vector<Received<Msg>>& out, std::size_t max = 32);
   /// Holds while samples wait to be taken: attach it to a dds::WaitSet of the same participant.
   const dds::Entity& condition() const;
+  /// Calls `on_data` from Cyclone's receive thread whenever samples arrive (it may take()), until
+  /// clear_listener() or the reader's destruction; both wait for a call in progress to return.
+  /// The callback holds up the delivery of every other sample to this participant while it runs:
+  /// keep it short. An exception from it is swallowed. Replaces a listener set before.
+  void set_listener(std::function<void()> on_data);
+  void clear_listener();
   /// Writers currently matched.
   std::uint32_t matched() const;
   bool wait_for_writers(std::uint32_t count, std::chrono::nanoseconds timeout) const;
