@@ -111,15 +111,16 @@ test_all() {
   run_tests build/release
   configure_build build/asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRSTAR_WERROR=ON \
     -DRSTAR_SANITIZE=address,undefined -DRSTAR_BUILD_BENCHMARKS=OFF -DRSTAR_NATIVE=OFF
-  # The sanitizer build checks every 7th Moving AI scenario line to stay within CI's time.
-  RSTAR_SCEN_STRIDE=7 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
+  # The sanitizer builds check every 7th Moving AI scenario line and flood the server with 20,000
+  # hostile requests instead of 100,000, to stay within CI's time.
+  RSTAR_SCEN_STRIDE=7 RSTAR_FLOOD_REQUESTS=20000 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
     run_tests build/asan
   # ThreadSanitizer over every suite, the server's and the client library's above all. Cyclone is
   # not built with TSan; tests/wire/tsan_suppressions.cpp (linked into every test and binary of a
   # TSan build) silences races between two of Cyclone's own accesses, not rstar's.
   configure_build build/tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRSTAR_WERROR=ON \
     -DRSTAR_SANITIZE=thread -DRSTAR_BUILD_BENCHMARKS=OFF -DRSTAR_NATIVE=OFF
-  RSTAR_SCEN_STRIDE=7 TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 run_tests build/tsan
+  RSTAR_SCEN_STRIDE=7 RSTAR_FLOOD_REQUESTS=20000 TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 run_tests build/tsan
 }
 
 case "${1:-}" in

@@ -10,3 +10,10 @@ rstar_add_test(server_binary_test test_binary.cpp ../wire/tsan_suppressions.cpp
 add_dependencies(server_binary_test rstar-server)
 target_compile_definitions(server_binary_test PRIVATE
   RSTAR_SERVER_BINARY="$<TARGET_FILE:rstar-server>")
+
+# 100,000 hostile requests against the binary while a well-behaved client plans (domain 170).
+rstar_add_test(server_flood_test test_flood.cpp ../wire/tsan_suppressions.cpp
+  LIBS rstar::server rstar::wire GTest::gmock Threads::Threads)
+add_dependencies(server_flood_test rstar-server)
+target_compile_definitions(server_flood_test PRIVATE
+  RSTAR_SERVER_BINARY="$<TARGET_FILE:rstar-server>")
