@@ -37,7 +37,11 @@ add_library(rstar_cli STATIC
   cli/experiment_run.cpp
   cli/experiment_report.cpp
   cli/experiment_plots.cpp
-  cli/experiment_command.cpp)
+  cli/experiment_command.cpp
+  cli/histogram.cpp
+  cli/load_engine.cpp
+  cli/load_report.cpp
+  cli/load_command.cpp)
 # The CLI's headers are private to the tool and its tests: included as "cli/...".
 target_include_directories(rstar_cli PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)
 target_link_libraries(rstar_cli

@@ -10,6 +10,7 @@
 
 #include "cli/commands.hpp"
 #include "cli/experiment_command.hpp"
+#include "cli/load_command.hpp"
 #include "rstar/core/map_io.hpp"
 
 namespace rstar::cli {
@@ -51,7 +52,9 @@ int run_cli(std::span<const std::string> args, std::ostream& out, std::ostream& 
                     "  rstar-client plan --domain 7 --map m.map --start 1,1 --goal 40,30\n"
                     "  rstar-client status --domain 7\n"
                     "  rstar-client scen --local --map m.map --scen m.map.scen --limit 10\n"
-                    "  rstar-client generate --type tetris --seed 3 --out tetris_3.map\n\n") +
+                    "  rstar-client generate --type tetris --seed 3 --out tetris_3.map\n"
+                    "  rstar-client load --domain 7 --testbed rect --concurrency 8 --duration 30\n"
+                    "  rstar-client report run.pb\n\n") +
         kExitCodesText);
 
     PlanCommand plan;
@@ -64,6 +67,10 @@ int run_cli(std::span<const std::string> args, std::ostream& out, std::ostream& 
     CLI::App* status_app = add_status_command(app, status);
     ExperimentCommand experiment;
     CLI::App* experiment_app = add_experiment_command(app, experiment);
+    LoadCommand load;
+    CLI::App* load_app = add_load_command(app, load);
+    ReportCommand report;
+    CLI::App* report_app = add_report_command(app, report);
 
     try {
       // CLI11 takes the arguments in reverse order.
@@ -81,6 +88,8 @@ int run_cli(std::span<const std::string> args, std::ostream& out, std::ostream& 
     if (generate_app->parsed()) return run_generate(generate, context);
     if (status_app->parsed()) return run_status(status, context);
     if (experiment_app->parsed()) return run_experiment(experiment, context);
+    if (load_app->parsed()) return run_load_command(load, context);
+    if (report_app->parsed()) return run_report(report, context);
     err << "error: no command given\n";
     return kExitUsage;
   } catch (const InputError& e) {

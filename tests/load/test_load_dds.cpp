@@ -1,0 +1,307 @@
+// `rstar-client load` and `report` end to end, in-process through run_cli, against an in-process
+// rstar::server on real Cyclone DDS over loopback: every request answered, the JSON summary
+// consistent with the records file (counts exactly, percentiles within the histogram's error),
+// `report` reproducing the summary; closed and open loop, grids inline and by reference. Then a
+// server that never answers (LOST, exit 3), no server at all, and the command line's refusals.
+// Domains 220..226.
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "../client_dds/client_dds_util.hpp"
+#include "cli/histogram.hpp"
+#include "cli/load_report.hpp"
+#include "cli/run_cli.hpp"
+#include "rstar/wire/dds.hpp"
+#include "rstar/wire/endpoints.hpp"
+
+namespace rstar::cli {
+namespace {
+
+namespace fs = std::filesystem;
+using client::test::server_options;
+using client::test::start_server;
+using client::test::unique_partition;
+using nlohmann::json;
+
+constexpr std::uint32_t kFirstDomain = 220;  // the load tests use 220..226
+
+struct CliRun {
+  int code = -1;
+  std::string out;
+  std::string err;
+};
+
+CliRun run(const std::vector<std::string>& args) {
+  std::ostringstream out;
+  std::ostringstream err;
+  CliRun r;
+  r.code = run_cli(args, out, err);
+  r.out = out.str();
+  r.err = err.str();
+  return r;
+}
+
+class LoadDds : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("rstar-load-dds-" + std::to_string(::getpid()) + "-" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    records_ = (dir_ / "run.pb").string();
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  /// A load command on `domain` over four small rect testbed grids, writing records_.
+  std::vector<std::string> load_args(std::uint32_t domain, const std::string& partition,
+                                     const std::vector<std::string>& more) const {
+    std::vector<std::string> args = {"load",
+                                     "--domain",
+                                     std::to_string(domain),
+                                     "--partition",
+                                     partition,
+                                     "--testbed",
+                                     "rect",
+                                     "--testbed-size",
+                                     "101",
+                                     "--testbed-count",
+                                     "4",
+                                     "--records",
+                                     records_,
+                                     "--quiet"};
+    args.insert(args.end(), more.begin(), more.end());
+    return args;
+  }
+
+  fs::path dir_;
+  std::string records_;
+};
+
+/// The exact nearest-rank percentile of `values`.
+std::uint64_t exact(std::vector<std::uint64_t> values, double q) {
+  std::sort(values.begin(), values.end());
+  return values[Histogram::rank_of(q, values.size()) - 1];
+}
+
+void expect_percentiles(const json& h, const std::vector<std::uint64_t>& values,
+                        const std::string& what) {
+  SCOPED_TRACE(what);
+  ASSERT_EQ(h["count"].get<std::size_t>(), values.size());
+  const std::pair<const char*, double> quantiles[] = {
+      {"p50", 0.5}, {"p90", 0.9}, {"p99", 0.99}, {"p99_9", 0.999}};
+  for (const auto& [name, q] : quantiles) {
+    const auto want = static_cast<double>(exact(values, q));
+    EXPECT_NEAR(h[name].get<double>(), want, want * Histogram::kRelativeError) << name;
+  }
+  EXPECT_EQ(h["max"].get<std::uint64_t>(), *std::max_element(values.begin(), values.end()));
+}
+
+struct Shape {
+  const char* name;
+  std::vector<std::string> args;
+  bool open;
+  bool map_ref;
+};
+
+class LoadRun : public LoadDds, public ::testing::WithParamInterface<int> {};
+
+const Shape kShapes[] = {
+    {"closed_inline", {"--concurrency", "4"}, false, false},
+    {"closed_map_ref", {"--concurrency", "3", "--map-ref"}, false, true},
+    {"open_inline", {"--rate", "400"}, true, false},
+    {"open_map_ref_warmup", {"--rate", "300", "--map-ref", "--warmup", "0.2"}, true, true},
+};
+
+TEST_P(LoadRun, EveryRequestAnsweredAndTheRecordsAgreeWithTheSummary) {
+  const Shape& shape = kShapes[GetParam()];
+  const std::uint32_t domain = kFirstDomain + static_cast<std::uint32_t>(GetParam());
+  const std::string partition = unique_partition();
+  const auto server = start_server(server_options(domain, partition, 2));
+  constexpr int kRequests = 60;
+
+  std::vector<std::string> more = shape.args;
+  more.insert(more.end(), {"--requests", std::to_string(kRequests), "--format", "json"});
+  const CliRun load = run(load_args(domain, partition, more));
+  ASSERT_EQ(load.code, kExitOk) << load.err << load.out;
+  const json summary = json::parse(load.out);
+  EXPECT_EQ(summary["requests"], kRequests);
+  EXPECT_EQ(summary["replies"], kRequests);
+  EXPECT_EQ(summary["lost"], 0);
+  EXPECT_EQ(summary["not_sent"], 0);
+  EXPECT_EQ(summary["errors"], 0);
+  EXPECT_EQ(summary["invalid_paths"], 0);
+  EXPECT_EQ(summary["statuses"], json({{"ok", kRequests}}));
+  ASSERT_EQ(summary["servers"].size(), 1u) << summary.dump();
+  EXPECT_EQ(summary["servers"].begin().value(), kRequests);
+  EXPECT_EQ(summary["settings"]["mode"], shape.open ? "open" : "closed");
+  EXPECT_EQ(summary["settings"]["map_ref"], shape.map_ref);
+  EXPECT_FALSE(summary.contains("warning"));
+
+  // The records: one per request, each consistent with itself and with the summary.
+  const LoadRecords records = read_load_records(records_);
+  EXPECT_EQ(records.problem, "");
+  ASSERT_EQ(records.samples.size(), static_cast<std::size_t>(kRequests));
+  std::set<std::uint64_t> sequences;
+  std::map<std::uint32_t, int> per_problem;
+  std::vector<std::uint64_t> end_to_end;
+  std::vector<std::uint64_t> planning;
+  std::vector<std::uint64_t> queue_wait;
+  std::int64_t last_finish = 0;
+  for (const LoadSample& s : records.samples) {
+    sequences.insert(s.sequence);
+    ++per_problem[s.problem];
+    EXPECT_EQ(s.status, client::Status::ok) << s.message;
+    EXPECT_TRUE(s.path_valid);
+    EXPECT_EQ(s.map_id, "rect/" + std::to_string(s.problem + 1));
+    EXPECT_EQ(s.server_id, summary["servers"].begin().key());
+    EXPECT_GE(s.scheduled_us, 0) << "a warm-up request was measured";
+    EXPECT_LE(s.scheduled_us, s.sent_us);
+    if (!shape.open) {
+      EXPECT_EQ(s.scheduled_us, s.sent_us);
+    }
+    EXPECT_LE(s.queue_wait_us + s.telemetry.time_us, s.finished_us - s.sent_us);
+    EXPECT_GT(s.telemetry.expansions, 0u);
+    end_to_end.push_back(static_cast<std::uint64_t>(s.end_to_end_us()));
+    planning.push_back(static_cast<std::uint64_t>(s.telemetry.time_us));
+    queue_wait.push_back(static_cast<std::uint64_t>(s.queue_wait_us));
+    last_finish = std::max(last_finish, s.finished_us);
+  }
+  EXPECT_EQ(sequences.size(), static_cast<std::size_t>(kRequests));
+  EXPECT_EQ(*sequences.rbegin(), static_cast<std::uint64_t>(kRequests - 1));
+  // Round-robin over the four grids (the warm-up takes its turns too, so only with none exact).
+  ASSERT_EQ(per_problem.size(), 4u);
+  if (!summary["settings"]["warmup_s"].get<double>()) {
+    for (const auto& [problem, count] : per_problem)
+      EXPECT_EQ(count, kRequests / 4) << "problem " << problem;
+  }
+  expect_percentiles(summary["latency_us"]["end_to_end"], end_to_end, "end to end");
+  expect_percentiles(summary["latency_us"]["planning"], planning, "planning");
+  expect_percentiles(summary["latency_us"]["queue_wait"], queue_wait, "queue wait");
+  EXPECT_DOUBLE_EQ(summary["throughput_per_s"].get<double>(),
+                   kRequests * 1e6 / static_cast<double>(last_finish));
+
+  if (!shape.open) {
+    // Closed loop: never more requests in flight than the concurrency.
+    const int concurrency = std::stoi(shape.args[1]);
+    std::vector<std::pair<std::int64_t, int>> edges;
+    for (const LoadSample& s : records.samples) {
+      edges.emplace_back(s.sent_us, +1);
+      edges.emplace_back(s.finished_us, -1);
+    }
+    std::sort(edges.begin(), edges.end());  // at a tie the end (-1) comes first
+    int in_flight = 0;
+    int most = 0;
+    for (const auto& [at, step] : edges) {
+      in_flight += step;
+      most = std::max(most, in_flight);
+    }
+    EXPECT_LE(most, concurrency);
+  } else {
+    // Open loop: the arrivals are the schedule's, in sequence order.
+    std::vector<LoadSample> by_sequence = records.samples;
+    std::sort(by_sequence.begin(), by_sequence.end(),
+              [](const LoadSample& a, const LoadSample& b) { return a.sequence < b.sequence; });
+    for (std::size_t i = 1; i < by_sequence.size(); ++i)
+      EXPECT_LT(by_sequence[i - 1].scheduled_us, by_sequence[i].scheduled_us);
+  }
+
+  // `report` gives the run's summary back, byte for byte, and its exit code.
+  const CliRun report = run({"report", records_, "--format", "json"});
+  EXPECT_EQ(report.code, kExitOk) << report.err;
+  EXPECT_EQ(report.out, load.out);
+  const CliRun text = run({"report", records_});
+  EXPECT_EQ(text.code, kExitOk) << text.err;
+  EXPECT_NE(text.out.find("requests: 60 measured, 60 replies, 0 lost"), std::string::npos)
+      << text.out;
+}
+
+INSTANTIATE_TEST_SUITE_P(Shapes, LoadRun, ::testing::Range(0, 4),
+                         [](const ::testing::TestParamInfo<int>& param) {
+                           return std::string(kShapes[param.param].name);
+                         });
+
+TEST_F(LoadDds, ADurationRunStopsSendingAtItsEndAndPrintsTheTextReport) {
+  const std::uint32_t domain = kFirstDomain + 4;
+  const std::string partition = unique_partition();
+  const auto server = start_server(server_options(domain, partition, 2));
+  const CliRun load =
+      run(load_args(domain, partition, {"--concurrency", "2", "--duration", "0.5"}));
+  ASSERT_EQ(load.code, kExitOk) << load.err << load.out;
+  const LoadRecords records = read_load_records(records_);
+  ASSERT_FALSE(records.samples.empty());
+  for (const LoadSample& s : records.samples)
+    EXPECT_LT(s.sent_us, 500'000);
+  EXPECT_NE(load.out.find("closed loop, concurrency 2, 0.5 s"), std::string::npos) << load.out;
+  EXPECT_NE(load.out.find("requests: " + std::to_string(records.samples.size()) + " measured, " +
+                          std::to_string(records.samples.size()) + " replies, 0 lost"),
+            std::string::npos)
+      << load.out;
+  EXPECT_NE(load.out.find("statuses: ok " + std::to_string(records.samples.size()) + " (100.0 %)"),
+            std::string::npos)
+      << load.out;
+  const CliRun report = run({"report", records_});
+  EXPECT_EQ(report.out, load.out);
+}
+
+TEST_F(LoadDds, RequestsWithoutAReplyAreLostLoudly) {
+  // A "server" that takes requests and never answers: a request reader and a reply writer on the
+  // service's topics, so the client matches it and sends.
+  const std::uint32_t domain = kFirstDomain + 5;
+  const std::string partition = unique_partition();
+  wire::dds::Participant participant(domain);
+  wire::EndpointOptions endpoints;
+  endpoints.partitions = {partition};
+  wire::RequestReader requests(participant, endpoints);
+  wire::ReplyWriter replies(participant, endpoints);
+
+  const CliRun load = run(load_args(
+      domain, partition, {"--concurrency", "3", "--requests", "3", "--reply-wait-ms", "300"}));
+  EXPECT_EQ(load.code, kExitUnavailable) << load.err;
+  EXPECT_NE(load.out.find("!!! 3 of 3 requests LOST"), std::string::npos) << load.out;
+  EXPECT_NE(load.out.find("requests: 3 measured, 0 replies, 3 lost"), std::string::npos)
+      << load.out;
+  EXPECT_NE(load.err.find("exit code 3: 3 requests lost (no reply within 300 ms)"),
+            std::string::npos)
+      << load.err;
+  const CliRun report = run({"report", records_});
+  EXPECT_EQ(report.code, kExitUnavailable);
+  EXPECT_EQ(report.out, load.out);
+}
+
+TEST_F(LoadDds, NoServerIsExitCodeThree) {
+  const CliRun load =
+      run(load_args(kFirstDomain + 6, unique_partition(), {"-n", "5", "--server-wait-ms", "200"}));
+  EXPECT_EQ(load.code, kExitUnavailable);
+  EXPECT_NE(load.err.find("no rstar server found within 200 ms"), std::string::npos) << load.err;
+}
+
+TEST_F(LoadDds, TheCommandLineIsCheckedBeforeAnythingIsSent) {
+  const CliRun help = run({"load", "--help"});
+  EXPECT_EQ(help.code, kExitOk);
+  for (const char* text : {"--concurrency", "--rate", "--duration", "--requests", "--warmup",
+                           "--testbed", "--map-ref", "--records", "Examples:", "Exit codes:"})
+    EXPECT_NE(help.out.find(text), std::string::npos) << text;
+
+  const CliRun both = run({"load", "--testbed", "rect", "-c", "2", "-r", "10"});
+  EXPECT_EQ(both.code, kExitUsage);
+  const CliRun nothing = run({"load", "-n", "3"});
+  EXPECT_EQ(nothing.code, kExitUsage);
+  EXPECT_NE(nothing.err.find("no workload"), std::string::npos) << nothing.err;
+  const CliRun expansions = run({"load", "--testbed", "rect", "--max-expansions", "5"});
+  EXPECT_EQ(expansions.code, kExitUsage);
+  EXPECT_NE(expansions.err.find("--max-expansions is not carried"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace rstar::cli
