@@ -26,6 +26,8 @@ using Clock = std::chrono::steady_clock;
 constexpr double kDefaultDurationS = 10;
 constexpr auto kLiveRefresh = std::chrono::milliseconds(250);
 constexpr auto kLinePeriod = std::chrono::seconds(1);
+/// The map topic holds at most 64 maps (wire::qos::map()).
+constexpr std::size_t kMaxPublishedMaps = 64;
 
 enum class Progress : std::uint8_t { none, live, lines };
 
@@ -341,6 +343,12 @@ int run_load_command(const LoadCommand& command, Context& context, std::stop_tok
     t.city_maps = command.city_maps;
     workload = testbed_workload(core::parse_testbed_type(command.testbed), command.testbed_seed,
                                 command.testbed_count, t);
+  }
+
+  if (command.map_ref && workload.grids.size() > kMaxPublishedMaps) {
+    throw InputError("--map-ref publishes every grid, and the servers hold at most " +
+                     std::to_string(kMaxPublishedMaps) + " maps: use --testbed-count " +
+                     std::to_string(kMaxPublishedMaps) + " or fewer, or inline grids");
   }
 
   LoadSettings settings;

@@ -198,7 +198,8 @@ class OpenLoop {
         if (run_.stopping()) break;
         {
           std::unique_lock lock(mutex_);
-          room_.wait(lock, [&] { return queue_.size() < run_.options().max_in_flight; });
+          room_.wait(lock, [&] { return in_flight_ < run_.options().max_in_flight; });
+          ++in_flight_;
         }
         InFlight f;
         f.sequence = sequence;
@@ -233,14 +234,26 @@ class OpenLoop {
         f = std::move(queue_.front());
         queue_.pop_front();
       }
-      room_.notify_one();
+      // The wait ends with a result or an exception; either way the request is no longer in
+      // flight, so the sender may go on.
+      std::optional<client::Result> result;
       try {
-        client::Result result = f.reply.get();
-        if (!f.sequence) {
-          run_.count_warmup();
-          continue;
-        }
-        run_.finish(*f.sequence, f.problem, f.scheduled, f.sent, std::move(result));
+        result = f.reply.get();
+      } catch (...) {
+        run_.fail(std::current_exception());
+      }
+      {
+        std::lock_guard lock(mutex_);
+        --in_flight_;
+      }
+      room_.notify_one();
+      if (!result) continue;
+      if (!f.sequence) {
+        run_.count_warmup();
+        continue;
+      }
+      try {
+        run_.finish(*f.sequence, f.problem, f.scheduled, f.sent, std::move(*result));
       } catch (...) {
         // Keep collecting: every request sent is still waited for.
         run_.fail(std::current_exception());
@@ -254,6 +267,8 @@ class OpenLoop {
   std::condition_variable ready_;
   std::condition_variable room_;
   std::deque<InFlight> queue_;
+  /// Sent and not yet answered (queued here or being waited for).
+  std::size_t in_flight_ = 0;
   bool sending_done_ = false;
 };
 
@@ -269,6 +284,11 @@ Workload scenario_workload(const std::filesystem::path& map, const std::filesyst
   if (limit > 0 && problems.size() > limit) problems.resize(limit);
   for (std::size_t i = 0; i < problems.size(); ++i) {
     const core::ScenarioProblem& p = problems[i];
+    if (p.map_width != grid.grid.width() || p.map_height != grid.grid.height()) {
+      throw InputError("scenario '" + scen.string() + "' problem " + std::to_string(i) +
+                       " is for a " + std::to_string(p.map_width) + "x" +
+                       std::to_string(p.map_height) + " map, the map is " + size_text(grid.grid));
+    }
     if (!grid.grid.in_bounds(p.start) || !grid.grid.in_bounds(p.goal)) {
       throw InputError("scenario '" + scen.string() + "' problem " + std::to_string(i) +
                        ": start or goal outside the " + size_text(grid.grid) + " map");

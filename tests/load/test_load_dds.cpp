@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -19,8 +20,11 @@
 
 #include "../client_dds/client_dds_util.hpp"
 #include "cli/histogram.hpp"
+#include "cli/load_engine.hpp"
 #include "cli/load_report.hpp"
 #include "cli/run_cli.hpp"
+#include "rstar/core/map_io.hpp"
+#include "rstar/core/testbed.hpp"
 #include "rstar/wire/dds.hpp"
 #include "rstar/wire/endpoints.hpp"
 
@@ -212,8 +216,21 @@ TEST_P(LoadRun, EveryRequestAnsweredAndTheRecordsAgreeWithTheSummary) {
     std::vector<LoadSample> by_sequence = records.samples;
     std::sort(by_sequence.begin(), by_sequence.end(),
               [](const LoadSample& a, const LoadSample& b) { return a.sequence < b.sequence; });
-    for (std::size_t i = 1; i < by_sequence.size(); ++i)
-      EXPECT_LT(by_sequence[i - 1].scheduled_us, by_sequence[i].scheduled_us);
+    // Exactly the seeded Poisson schedule (--schedule-seed 1): the measured arrivals are those
+    // at or after the warm-up, their times counted from its end.
+    const double rate = std::stod(shape.args[1]);
+    const auto warmup = std::chrono::microseconds(
+        static_cast<std::int64_t>(summary["settings"]["warmup_s"].get<double>() * 1e6));
+    PoissonSchedule schedule(rate, 1);
+    std::chrono::nanoseconds at = schedule.next();
+    while (at < warmup)
+      at = schedule.next();
+    for (const LoadSample& s : by_sequence) {
+      EXPECT_EQ(s.scheduled_us,
+                std::chrono::duration_cast<std::chrono::microseconds>(at - warmup).count())
+          << "sequence " << s.sequence;
+      at = schedule.next();
+    }
   }
 
   // `report` gives the run's summary back, byte for byte, and its exit code.
@@ -230,6 +247,36 @@ INSTANTIATE_TEST_SUITE_P(Shapes, LoadRun, ::testing::Range(0, 4),
                          [](const ::testing::TestParamInfo<int>& param) {
                            return std::string(kShapes[param.param].name);
                          });
+
+TEST_F(LoadDds, AnOpenLoopHeldBackCountsLatencyFromTheSchedule) {
+  // Arrivals at 100,000/s with one request in flight at most: the sends fall ever further behind
+  // the schedule, and the latency must count that wait (no coordinated omission).
+  const std::uint32_t domain = kFirstDomain + 2;
+  const std::string partition = unique_partition();
+  const auto server = start_server(server_options(domain, partition, 2));
+  const CliRun load = run(load_args(
+      domain, partition, {"--rate", "100000", "--max-in-flight", "1", "-n", "40", "-f", "json"}));
+  ASSERT_EQ(load.code, kExitOk) << load.err << load.out;
+  const json summary = json::parse(load.out);
+  std::vector<LoadSample> s = read_load_records(records_).samples;
+  ASSERT_EQ(s.size(), 40u);
+  std::sort(s.begin(), s.end(),
+            [](const LoadSample& a, const LoadSample& b) { return a.sequence < b.sequence; });
+  std::vector<std::uint64_t> lags;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    // One in flight: each request is sent only once the previous one has its reply.
+    if (i > 0) {
+      EXPECT_GE(s[i].sent_us, s[i - 1].finished_us) << i;
+    }
+    EXPECT_EQ(s[i].end_to_end_us(), s[i].finished_us - s[i].scheduled_us);
+    lags.push_back(static_cast<std::uint64_t>(s[i].sent_us - s[i].scheduled_us));
+  }
+  // The last arrival was due long before it could be sent: its wait is most of its latency.
+  EXPECT_GT(s.back().sent_us - s.back().scheduled_us, s.back().finished_us - s.back().sent_us);
+  expect_percentiles(summary["latency_us"]["send_lag"], lags, "send lag");
+  EXPECT_GE(summary["latency_us"]["end_to_end"]["max"].get<std::int64_t>(),
+            s.back().finished_us - s.back().scheduled_us);
+}
 
 TEST_F(LoadDds, ADurationRunStopsSendingAtItsEndAndPrintsTheTextReport) {
   const std::uint32_t domain = kFirstDomain + 4;
@@ -252,6 +299,65 @@ TEST_F(LoadDds, ADurationRunStopsSendingAtItsEndAndPrintsTheTextReport) {
       << load.out;
   const CliRun report = run({"report", records_});
   EXPECT_EQ(report.out, load.out);
+}
+
+TEST_F(LoadDds, AScenarioFileWorkloadWithPlannerOptions) {
+  // A Moving AI map and scenario (written from a testbed grid), A* with octile costs: every
+  // problem is planned in turn, with the options given, and A*'s lengths are the optimal ones.
+  core::TestbedOptions o;
+  o.size = 101;
+  const core::TestbedTask task = core::generate_testbed(core::TestbedType::tetris, 5, o);
+  const std::string map = (dir_ / "bed.map").string();
+  core::write_movingai_map(task.grid, map);
+  std::vector<core::ScenarioProblem> problems;
+  core::Engine engine;
+  core::Query query;
+  query.algorithm = core::Algorithm::astar;
+  query.costs = core::CostModel::octile();
+  for (std::int32_t i = 0; i < 5; ++i) {
+    core::ScenarioProblem p;
+    p.map = "bed.map";
+    p.map_width = p.map_height = 101;
+    p.start = task.start;
+    p.goal = task.goal;
+    p.goal.y = (task.goal.y + 11 * i) % 101;
+    if (!task.grid.is_free(p.goal)) p.goal = task.goal;
+    query.start = p.start;
+    query.goal = p.goal;
+    const core::PlanResult r = engine.plan(task.grid, query, {});
+    ASSERT_EQ(r.status, core::Status::ok);
+    p.optimal_length = r.telemetry.length;
+    problems.push_back(p);
+  }
+  core::write_movingai_scen(problems, map + ".scen");
+
+  const std::uint32_t domain = kFirstDomain + 4;
+  const std::string partition = unique_partition();
+  const auto server = start_server(server_options(domain, partition, 2));
+  const CliRun load = run({"load",        "--domain", std::to_string(domain),
+                           "--partition", partition,  "--map",
+                           map,           "-a",       "astar",
+                           "--costs",     "octile",   "-c",
+                           "2",           "-n",       "20",
+                           "--records",   records_,   "-q",
+                           "-f",          "json"});
+  ASSERT_EQ(load.code, kExitOk) << load.err << load.out;
+  const json summary = json::parse(load.out);
+  EXPECT_EQ(summary["statuses"], json({{"ok", 20}}));
+  EXPECT_EQ(summary["settings"]["planner"], "astar, costs octile, seed 1");
+  const LoadRecords records = read_load_records(records_);
+  ASSERT_EQ(records.samples.size(), 20u);
+  std::map<std::uint32_t, int> per_problem;
+  for (const LoadSample& s : records.samples) {
+    ++per_problem[s.problem];
+    ASSERT_LT(s.problem, problems.size());
+    EXPECT_EQ(s.map_id, "bed");
+    EXPECT_EQ(s.query.algorithm, core::Algorithm::astar);
+    EXPECT_EQ(s.query.costs, core::CostModel::octile());
+    EXPECT_EQ(s.query.goal, problems[s.problem].goal);
+    EXPECT_NEAR(s.telemetry.length, problems[s.problem].optimal_length, 1e-9);
+  }
+  EXPECT_EQ(per_problem, (std::map<std::uint32_t, int>{{0, 4}, {1, 4}, {2, 4}, {3, 4}, {4, 4}}));
 }
 
 TEST_F(LoadDds, RequestsWithoutAReplyAreLostLoudly) {
@@ -298,6 +404,10 @@ TEST_F(LoadDds, TheCommandLineIsCheckedBeforeAnythingIsSent) {
   const CliRun nothing = run({"load", "-n", "3"});
   EXPECT_EQ(nothing.code, kExitUsage);
   EXPECT_NE(nothing.err.find("no workload"), std::string::npos) << nothing.err;
+  const CliRun too_many = run({"load", "--testbed", "rect", "--testbed-count", "65",
+                               "--testbed-size", "16", "--map-ref", "--server-wait-ms", "0"});
+  EXPECT_EQ(too_many.code, kExitUsage);
+  EXPECT_NE(too_many.err.find("at most 64 maps"), std::string::npos) << too_many.err;
   const CliRun expansions = run({"load", "--testbed", "rect", "--max-expansions", "5"});
   EXPECT_EQ(expansions.code, kExitUsage);
   EXPECT_NE(expansions.err.find("--max-expansions is not carried"), std::string::npos);
