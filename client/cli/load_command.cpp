@@ -1,8 +1,10 @@
 #include "cli/load_command.hpp"
 
+#include <signal.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <iomanip>
@@ -136,6 +138,53 @@ class ProgressDisplay {
   double warmup_s_;
   Clock::time_point start_;
   std::jthread thread_;
+};
+
+std::atomic<bool> interrupted{false};
+static_assert(std::atomic<bool>::is_always_lock_free, "set from a signal handler");
+
+extern "C" void on_interrupt(int /*signal*/) {
+  interrupted.store(true);
+}
+
+/// In the rstar-client process: the first SIGINT (Ctrl-C) stops the run after the requests in
+/// flight, so the report still comes; a second one kills as usual (SA_RESETHAND).
+class InterruptStop {
+ public:
+  InterruptStop(bool enabled, std::stop_source& source) : enabled_(enabled) {
+    if (!enabled_) return;
+    interrupted.store(false);
+    struct sigaction action {};
+    action.sa_handler = on_interrupt;
+    sigemptyset(&action.sa_mask);
+    action.sa_flags = SA_RESETHAND;
+    sigaction(SIGINT, &action, &previous_);
+    // A handler may do next to nothing; this thread turns the flag into a stop request.
+    watcher_ = std::jthread([&source](std::stop_token stop) {
+      while (!stop.stop_requested()) {
+        if (interrupted.load()) {
+          source.request_stop();
+          return;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      }
+    });
+  }
+  ~InterruptStop() {
+    if (!enabled_) return;
+    watcher_.request_stop();
+    watcher_.join();
+    sigaction(SIGINT, &previous_, nullptr);
+  }
+  InterruptStop(const InterruptStop&) = delete;
+  InterruptStop& operator=(const InterruptStop&) = delete;
+
+  bool happened() const { return enabled_ && interrupted.load(); }
+
+ private:
+  bool enabled_;
+  struct sigaction previous_ {};
+  std::jthread watcher_;
 };
 
 void write_summary(std::ostream& out, const std::string& format, const LoadSettings& settings,
@@ -394,13 +443,22 @@ int run_load_command(const LoadCommand& command, Context& context, std::stop_tok
     summary.add(sample);
     if (writer) writer->write(sample);
   };
+  std::stop_source stopper;
+  const std::stop_callback forward(stop, [&] { stopper.request_stop(); });
+  const bool real_process = &context.err == &std::cerr;
+  bool was_interrupted = false;
   try {
-    (void)run_load(*service, workload, options, observe, stop);
+    const InterruptStop interrupt(real_process, stopper);
+    (void)run_load(*service, workload, options, observe, stopper.get_token());
+    was_interrupted = interrupt.happened();
   } catch (...) {
     progress.finish();
     throw;
   }
   progress.finish();
+  if (was_interrupted) {
+    context.err << "load: interrupted (SIGINT): the report covers the requests sent before it\n";
+  }
 
   write_summary(context.out, command.format, settings, summary);
   const LoadVerdict v = verdict(summary, settings);
