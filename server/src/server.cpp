@@ -236,6 +236,9 @@ class Server::Impl {
 };
 
 void Server::Impl::start() {
+  // spdlog's registry exists before any of this server's threads logs: its lazy creation is
+  // thread-safe, but inside libspdlog, where ThreadSanitizer cannot see the guard.
+  (void)spdlog::default_logger_raw();
   if (started_.exchange(true)) throw std::logic_error("Server::start called twice");
   wire::EndpointOptions where;
   where.partitions = options_.partitions;

@@ -3,7 +3,7 @@
 # non-root entrypoint, and the HEALTHCHECK command against the installed rstar-server (domain 229).
 add_test(NAME docker_image_recipe
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_image_recipe.sh ${PROJECT_SOURCE_DIR}
-    ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/image 229)
+    ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/image 229 "${RSTAR_SANITIZE}")
 set_tests_properties(docker_image_recipe PROPERTIES
   TIMEOUT 300
   ENVIRONMENT_MODIFICATION

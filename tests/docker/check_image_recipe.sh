@@ -6,9 +6,11 @@
 #  3. the runtime stage runs as a non-root user with rstar-server as its entrypoint;
 #  4. the HEALTHCHECK command, as the Dockerfile spells it, succeeds against the installed
 #     rstar-server and fails (exit 3) once the server is gone.
-# Usage: check_image_recipe.sh SOURCE_DIR BUILD_DIR WORK_DIR DOMAIN
+# Usage: check_image_recipe.sh SOURCE_DIR BUILD_DIR WORK_DIR DOMAIN [SANITIZERS]
+# A sanitized build's binaries also load the sanitizer runtimes, which the image (built without
+# sanitizers) does not carry: with SANITIZERS set, those libraries are not looked for.
 set -euo pipefail
-src=$1 build=$2 work=$3 domain=$4
+src=$1 build=$2 work=$3 domain=$4 sanitizers=${5:-}
 dockerfile=$src/docker/Dockerfile
 packages_file=$src/docker/runtime-packages.txt
 fail() { echo "FAIL: $*" >&2; exit 1; }
@@ -56,6 +58,7 @@ for b in "${bins[@]}"; do
     pkg=$(dpkg -S "$real" 2>/dev/null || dpkg -S "$lib" 2>/dev/null || true)
     pkg=${pkg%%:*}
     [ -n "$pkg" ] || fail "$(basename "$b") loads $lib, which no Debian package provides"
+    if [ -n "$sanitizers" ] && [[ $pkg =~ ^lib(asan|ubsan|tsan|lsan)[0-9]+$ ]]; then continue; fi
     [ -n "${provided[$pkg]:-}" ] || missing+=("$pkg ($(basename "$lib") for $(basename "$b"))")
   done < <(ldd "$b" | awk '/=> \// {print $3}')
 done

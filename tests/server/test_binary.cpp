@@ -170,7 +170,9 @@ TEST(Binary, SigintLetsTheRunningRequestFinish) {
   const std::string partition = test::unique_partition();
   const std::string id = server_id_for("sigint");
   auto args = base_args(kDomain + 1, partition, id);
-  args.insert(args.end(), {"--workers", "1"});  // the default grace: 5 s
+  // A grace far longer than the search, even under a sanitizer on a loaded machine: the test is
+  // that a running request is let finish, not how long the default grace is.
+  args.insert(args.end(), {"--workers", "1", "--shutdown-grace-ms", "25000"});
   Child server(args);
   ASSERT_TRUE(server.started());
   TestClient client(kDomain + 1, partition);

@@ -289,11 +289,15 @@ TEST(Flood, EveryHostileRequestIsRefusedWhileAWellBehavedClientIsServedAndMemory
   const double polite_max = polite_latency_ms.empty() ? 0 : polite_latency_ms.back();
 
   // Flat: after the warm-up the server grows by less than 5 % (and at most 4 MB of slack for
-  // the allocator's rounding on a small heap).
+  // the allocator's rounding on a small heap). Under a sanitizer the process's memory is mostly
+  // the sanitizer's own (ASan's quarantine, TSan's shadow and history grow with every access),
+  // so there the figure is printed but not judged; the release build judges it.
   ASSERT_GT(rss_warm, 0);
   const long growth = rss_end - rss_warm;
+#ifndef RSTAR_SANITIZED
   EXPECT_LT(growth, std::max(rss_warm / 20, 4096L))
       << "rstar-server grew from " << rss_warm << " kB to " << rss_end << " kB";
+#endif
 
   std::printf(
       "flood: %zu hostile requests in %.1f s (%.0f/s, %zu write retries), all refused with their "
