@@ -18,7 +18,7 @@ services:
       server:
         condition: service_healthy
     entrypoint: ["rstar-client"]
-    command: ["load", "--testbed", "rect", "--concurrency", "8", "--duration", "30"]
+    command: ["load", "--testbed", "rect", "--map-ref", "--concurrency", "8", "--duration", "30", "--warmup", "2"]
     networks: [rstar]
 networks:
   rstar: {}
