@@ -57,10 +57,13 @@ class Run {
     return static_cast<std::uint32_t>(next_problem_.fetch_add(1) % workload_.problems.size());
   }
 
+  core::Query query_for(const LoadProblem& p) const {
+    return p.query ? *p.query : make_query(options_.planner, p.start, p.goal);
+  }
+
   client::Request request_for(std::uint32_t problem) const {
     const LoadProblem& p = workload_.problems[problem];
-    return make_request(make_query(options_.planner, p.start, p.goal),
-                        workload_.grids[p.grid].source, options_.planner);
+    return make_request(query_for(p), workload_.grids[p.grid].source, options_.planner);
   }
 
   /// Builds the sample of a finished measured request and hands it to the observer.
@@ -72,7 +75,7 @@ class Run {
     s.sequence = sequence;
     s.problem = problem;
     s.map_id = grid.id;
-    s.query = make_query(options_.planner, p.start, p.goal);
+    s.query = query_for(p);
     s.planning_timeout_ms = options_.planner.timeout_ms;
     s.status = result.status;
     s.message = std::move(result.message);
@@ -83,9 +86,9 @@ class Run {
     s.sent_us = micros(sent - measure_start_);
     s.finished_us = micros(finished - measure_start_);
     s.queue_wait_us = result.queue_wait.count();
-    s.path_valid =
-        result.ok() &&
-        core::check_path(grid.grid, result.path, p.start, p.goal, s.query.diagonal).empty();
+    s.path_valid = result.ok() && core::check_path(grid.grid, result.path, s.query.start,
+                                                   s.query.goal, s.query.diagonal)
+                                      .empty();
     std::lock_guard lock(observer_mutex_);
     last_finish_ = std::max(last_finish_, finished);
     ++finished_;
@@ -293,7 +296,7 @@ Workload scenario_workload(const std::filesystem::path& map, const std::filesyst
       throw InputError("scenario '" + scen.string() + "' problem " + std::to_string(i) +
                        ": start or goal outside the " + size_text(grid.grid) + " map");
     }
-    w.problems.push_back({0, p.start, p.goal});
+    w.problems.push_back({0, p.start, p.goal, std::nullopt});
   }
   if (w.problems.empty()) throw InputError("scenario '" + scen.string() + "' has no problems");
   w.description = "scenario " + scen.filename().string() + " on " + grid.id + " (" +
@@ -318,7 +321,7 @@ Workload testbed_workload(core::TestbedType type, std::uint64_t first_seed, std:
     LoadGrid grid;
     grid.id = std::string(core::to_string(type)) + "/" + std::to_string(seed);
     grid.grid = std::move(task.grid);
-    w.problems.push_back({static_cast<std::uint32_t>(i), task.start, task.goal});
+    w.problems.push_back({static_cast<std::uint32_t>(i), task.start, task.goal, std::nullopt});
     w.grids.push_back(std::move(grid));
   }
   w.description = "testbed " + std::string(core::to_string(type)) + " seeds " +
@@ -350,8 +353,8 @@ void prepare_grids(client::Client& service, Workload& workload, bool map_ref,
     const auto it = std::find_if(workload.problems.begin(), workload.problems.end(),
                                  [&](const LoadProblem& p) { return p.grid == gi; });
     if (it == workload.problems.end()) continue;
-    client::Request probe =
-        make_request(make_query(planner, it->start, it->goal), workload.grids[gi].source, planner);
+    const core::Query query = it->query ? *it->query : make_query(planner, it->start, it->goal);
+    client::Request probe = make_request(query, workload.grids[gi].source, planner);
     for (;;) {
       const auto left =
           std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <stop_token>
 #include <string>
 #include <vector>
@@ -35,6 +36,10 @@ struct LoadProblem {
   std::uint32_t grid = 0;  ///< index into Workload::grids
   core::Cell start;
   core::Cell goal;
+  /// The whole query of this problem (its start and goal win over the two above), for drivers
+  /// whose problems differ in more than the endpoints (an experiment's series); unset: the
+  /// run's PlannerOptions.
+  std::optional<core::Query> query;
 };
 
 /// What to plan: requests take the problems in order, round-robin.

@@ -360,6 +360,57 @@ TEST_F(LoadDds, AScenarioFileWorkloadWithPlannerOptions) {
   EXPECT_EQ(per_problem, (std::map<std::uint32_t, int>{{0, 4}, {1, 4}, {2, 4}, {3, 4}, {4, 4}}));
 }
 
+TEST_F(LoadDds, TheEngineAsALibraryWithAQueryPerProblem) {
+  // How another driver (the experiment's remote mode) would use the engine: its own workload,
+  // each problem with its own query, one run_load, the samples to its own observer.
+  const std::uint32_t domain = kFirstDomain + 6;
+  const std::string partition = unique_partition();
+  const auto server = start_server(server_options(domain, partition, 2));
+  client::Client service(client::test::client_options(domain, partition));
+  ASSERT_TRUE(service.wait_for_server(client::test::kPatience));
+
+  core::TestbedOptions o;
+  o.size = 101;
+  Workload workload = testbed_workload(core::TestbedType::rect, 3, 2, o);
+  const std::vector<LoadProblem> base = workload.problems;
+  workload.problems.clear();
+  const core::Algorithm algorithms[] = {core::Algorithm::astar, core::Algorithm::wastar,
+                                        core::Algorithm::rstar};
+  for (std::uint32_t i = 0; i < 6; ++i) {
+    LoadProblem p = base[i % 2];
+    core::Query q;
+    q.start = p.start;
+    q.goal = p.goal;
+    q.algorithm = algorithms[i % 3];
+    q.weight = q.algorithm == core::Algorithm::astar ? 0 : 2;
+    q.seed = 100 + i;
+    p.query = q;
+    workload.problems.push_back(p);
+  }
+  prepare_grids(service, workload, /*map_ref=*/true, PlannerOptions{}, std::chrono::seconds(30));
+  LoadOptions options;
+  options.concurrency = 2;
+  options.requests = 6;
+  std::vector<LoadSample> seen;
+  const LoadRunInfo info =
+      run_load(service, workload, options, [&](const LoadSample& s) { seen.push_back(s); });
+  EXPECT_EQ(info.measured_requests, 6u);
+  EXPECT_EQ(info.warmup_requests, 0u);
+  ASSERT_EQ(seen.size(), 6u);
+  core::Engine engine;
+  for (const LoadSample& s : seen) {
+    SCOPED_TRACE(s.problem);
+    const LoadProblem& p = workload.problems[s.problem];
+    EXPECT_EQ(s.status, client::Status::ok) << s.message;
+    EXPECT_TRUE(s.path_valid);
+    EXPECT_EQ(s.query.algorithm, p.query->algorithm);
+    EXPECT_EQ(s.telemetry.seed, p.query->seed);
+    // The server planned exactly this query: the same telemetry as planning it here.
+    const core::PlanResult local = engine.plan(workload.grids[p.grid].grid, *p.query, {});
+    client::test::expect_same_telemetry(s.telemetry, local.telemetry);
+  }
+}
+
 TEST_F(LoadDds, RequestsWithoutAReplyAreLostLoudly) {
   // A "server" that takes requests and never answers: a request reader and a reply writer on the
   // service's topics, so the client matches it and sends.
