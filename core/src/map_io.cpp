@@ -223,15 +223,11 @@ struct PgmImage {
   std::int32_t width = 0;
   std::int32_t height = 0;
   std::uint32_t maxval = 0;
-  std::string bytes;       ///< the whole file
-  std::size_t offset = 0;  ///< first pixel byte
+  std::string_view pixels;  ///< width × height bytes, row 0 first
 };
 
-PgmImage read_pgm(const fs::path& file) {
-  const std::string source = file.string();
+PgmImage parse_pgm(std::string_view b, const std::string& source) {
   PgmImage image;
-  image.bytes = read_file(file);
-  const std::string& b = image.bytes;
   std::size_t pos = 0;
 
   if (b.size() < 2 || b[0] != 'P')
@@ -267,7 +263,7 @@ PgmImage read_pgm(const fs::path& file) {
       fail(source,
            std::string("bad PGM header: ") + what + " is followed by " + describe_char(b[pos]));
     }
-    return *parse_int<std::uint64_t>(std::string_view(b).substr(start, pos - start));
+    return *parse_int<std::uint64_t>(b.substr(start, pos - start));
   };
   const std::uint64_t width = next_token("the width");
   const std::uint64_t height = next_token("the height");
@@ -295,7 +291,7 @@ PgmImage read_pgm(const fs::path& file) {
   image.width = static_cast<std::int32_t>(width);
   image.height = static_cast<std::int32_t>(height);
   image.maxval = static_cast<std::uint32_t>(maxval);
-  image.offset = pos;
+  image.pixels = b.substr(pos, needed);
   return image;
 }
 
@@ -497,6 +493,10 @@ std::vector<ScenarioProblem> parse_movingai_scen(std::string_view text, const st
     }
     p.optimal_length = *length;
     if (p.map.empty()) fail(source, n, "empty map name");
+    // Only a '\r' can survive the line and field splitting; the writer could not write it back.
+    if (p.map.find('\r') != std::string::npos) {
+      fail(source, n, "map name " + in_quotes(p.map) + " holds a carriage return");
+    }
     if (!side_ok(p.map_width) || !side_ok(p.map_height)) {
       fail(source, n,
            "map size " + std::to_string(p.map_width) + "x" + std::to_string(p.map_height) +
@@ -601,14 +601,12 @@ RosMapMetadata parse_ros_map_yaml(std::string_view text, const std::filesystem::
   return meta;
 }
 
-RosMap read_ros_map(const std::filesystem::path& yaml_file, const OccupancyOptions& options) {
+RosMap parse_ros_map(const RosMapMetadata& metadata, std::string_view pgm,
+                     const OccupancyOptions& options) {
   RosMap map;
-  map.metadata = parse_ros_map_yaml(read_file(yaml_file), yaml_file);
-  std::error_code ec;
-  if (!fs::is_regular_file(map.metadata.image, ec)) {
-    fail(yaml_file.string(), "image '" + map.metadata.image.string() + "' not found");
-  }
-  const PgmImage image = read_pgm(map.metadata.image);
+  map.metadata = metadata;
+  const std::string source = metadata.image.string();
+  const PgmImage image = parse_pgm(pgm, source);
 
   // Trinary mode through one lookup table per pixel value: p = (maxval − v)/maxval (v/maxval with
   // negate), occupied when p > occupied_thresh, free when p < free_thresh, else unknown.
@@ -616,24 +614,31 @@ RosMap read_ros_map(const std::filesystem::path& yaml_file, const OccupancyOptio
   for (std::uint32_t v = 0; v <= image.maxval; ++v) {
     const double max = static_cast<double>(image.maxval);
     const double p =
-        map.metadata.negate ? static_cast<double>(v) / max : (max - static_cast<double>(v)) / max;
-    table[v] = p > map.metadata.occupied_thresh ? std::int8_t{100}
-               : p < map.metadata.free_thresh   ? std::int8_t{0}
-                                                : std::int8_t{-1};
+        metadata.negate ? static_cast<double>(v) / max : (max - static_cast<double>(v)) / max;
+    table[v] = p > metadata.occupied_thresh ? std::int8_t{100}
+               : p < metadata.free_thresh   ? std::int8_t{0}
+                                            : std::int8_t{-1};
   }
-  const std::size_t count = static_cast<std::size_t>(image.width) * image.height;
-  map.occupancy.resize(count);
-  for (std::size_t i = 0; i < count; ++i) {
-    const auto v = static_cast<unsigned char>(image.bytes[image.offset + i]);
+  map.occupancy.resize(image.pixels.size());
+  for (std::size_t i = 0; i < image.pixels.size(); ++i) {
+    const auto v = static_cast<unsigned char>(image.pixels[i]);
     if (v > image.maxval) {
-      fail(map.metadata.image.string(), "pixel " + std::to_string(i) + " has value " +
-                                            std::to_string(v) + " above maxval " +
-                                            std::to_string(image.maxval));
+      fail(source, "pixel " + std::to_string(i) + " has value " + std::to_string(v) +
+                       " above maxval " + std::to_string(image.maxval));
     }
     map.occupancy[i] = table[v];
   }
   map.grid = grid_from_occupancy(map.occupancy, image.width, image.height, options);
   return map;
+}
+
+RosMap read_ros_map(const std::filesystem::path& yaml_file, const OccupancyOptions& options) {
+  const RosMapMetadata metadata = parse_ros_map_yaml(read_file(yaml_file), yaml_file);
+  std::error_code ec;
+  if (!fs::is_regular_file(metadata.image, ec)) {
+    fail(yaml_file.string(), "image '" + metadata.image.string() + "' not found");
+  }
+  return parse_ros_map(metadata, read_file(metadata.image), options);
 }
 
 // ---- Dispatch ----------------------------------------------------------------------------------

@@ -307,6 +307,18 @@ TEST(MovingAiScen, RejectsMalformedLines) {
   expect_scen_error("version 1\n0\t\t5\t5\t0\t0\t0\t0\t1\n", "empty map name");
 }
 
+// Found by fuzz_movingai_scen: a '\r' inside a tab-separated map name was read, and the writer then
+// refused to write the problems back (a name it cannot hold).
+TEST(MovingAiScen, RejectsACarriageReturnInsideAMapName) {
+  expect_scen_error("version 1\n0\tmap\rname.map\t8\t8\t7\t7\t0\t0\t9.899\n",
+                    "t.scen:2: map name 'map\rname.map' holds a carriage return");
+  // At the end of a line it is the CRLF terminator, not part of the name.
+  const auto problems = parse_movingai_scen("version 1\r\n0\ta.map\t8\t8\t7\t7\t0\t0\t9.5\r\n");
+  ASSERT_EQ(problems.size(), 1U);
+  EXPECT_EQ(problems[0].map, "a.map");
+  EXPECT_EQ(parse_movingai_scen(format_movingai_scen(problems))[0].map, "a.map");
+}
+
 // ---- The real benchmark maps
 // ---------------------------------------------------------------------
 

@@ -92,6 +92,10 @@ RosMap read_ros_map(const std::filesystem::path& yaml_file, const OccupancyOptio
 /// occupied_thresh and free_thresh (0 ≤ free ≤ occupied ≤ 1); mode defaults to trinary. A relative
 /// image path is resolved against yaml_file's folder; the image itself is not opened here.
 RosMapMetadata parse_ros_map_yaml(std::string_view text, const std::filesystem::path& yaml_file);
+/// The map from its PGM image's bytes, read as `metadata` says (read_ros_map is
+/// parse_ros_map_yaml, then this on the bytes of metadata.image). Errors name metadata.image.
+RosMap parse_ros_map(const RosMapMetadata& metadata, std::string_view pgm,
+                     const OccupancyOptions& options = {});
 
 /// Reads a Moving AI `.map` or a ROS `.yaml`/`.yml` by its extension (case-insensitive); any other
 /// extension is a MapFormatError.
