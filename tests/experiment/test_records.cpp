@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -146,6 +147,29 @@ TEST_F(RecordsTest, DamagedBytesStopTheReaderThere) {
   EXPECT_FALSE(r.complete);
   EXPECT_EQ(r.records.size(), 1u);
   EXPECT_EQ(r.valid_bytes, ends[1]);
+}
+
+// Found by fuzz_records: a length prefix that is not a varint at all (more than ten bytes with the
+// continuation bit) was refused without being consumed, so the reader took it for a clean end of
+// file and called a damaged file complete.
+TEST_F(RecordsTest, AMalformedLengthIsDamageNotTheEnd) {
+  const auto ends = write(2);
+  {
+    std::ofstream out(file_, std::ios::binary | std::ios::app);
+    out << std::string(12, '\xff') << "tail";
+  }
+  const ReadResult r = read_records(file_);
+  EXPECT_FALSE(r.complete);
+  EXPECT_EQ(r.records.size(), 2u);
+  EXPECT_EQ(r.valid_bytes, ends[2]);
+  EXPECT_EQ(r.problem, "records file " + file_.string() + ": truncated after 2 records at byte " +
+                           std::to_string(ends[2]) + " (of " + std::to_string(ends[2] + 16) + ")");
+  // The same bytes in memory read the same.
+  std::ifstream in(file_, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const ReadResult m = parse_records(bytes, "mem.pb");
+  EXPECT_FALSE(m.complete);
+  EXPECT_EQ(m.valid_bytes, ends[2]);
 }
 
 TEST_F(RecordsTest, FilesThatAreNotRecordsAreRefusedWithAReason) {

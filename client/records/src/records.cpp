@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <iterator>
+#include <limits>
 #include <stdexcept>
 #include <system_error>
 #include <utility>
@@ -75,22 +76,31 @@ ReadResult read_records(const std::filesystem::path& file) {
   if (!in) throw std::runtime_error("cannot open " + quoted(file));
   const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   if (in.bad()) throw std::runtime_error("cannot read " + quoted(file));
+  return parse_records(bytes, file.string());
+}
 
+ReadResult parse_records(std::string_view bytes, const std::string& source) {
+  const std::string name = "records file " + source;
+  // Protobuf's streams count in int.
+  if (bytes.size() > static_cast<std::size_t>(std::numeric_limits<int>::max())) {
+    throw std::runtime_error(name + ": " + std::to_string(bytes.size()) +
+                             " bytes; a records file may hold at most 2 GiB");
+  }
   google::protobuf::io::ArrayInputStream array(bytes.data(), static_cast<int>(bytes.size()));
   google::protobuf::io::CodedInputStream coded(&array);
   ReadResult result;
   bool clean_eof = false;
   if (!google::protobuf::util::ParseDelimitedFromCodedStream(&result.header, &coded, &clean_eof)) {
-    throw std::runtime_error(quoted(file) + (bytes.empty() || clean_eof
-                                                 ? ": empty, no header"
-                                                 : ": the header is damaged or not a header"));
+    throw std::runtime_error(name + (bytes.empty() || clean_eof
+                                         ? ": empty, no header"
+                                         : ": the header is damaged or not a header"));
   }
   if (result.header.format() != kFormat) {
-    throw std::runtime_error(quoted(file) + ": not an rstar records file (format '" +
+    throw std::runtime_error(name + ": not an rstar records file (format '" +
                              result.header.format() + "')");
   }
   if (result.header.format_version() > kFormatVersion) {
-    throw std::runtime_error(quoted(file) + ": format version " +
+    throw std::runtime_error(name + ": format version " +
                              std::to_string(result.header.format_version()) +
                              " is newer than this reader's " + std::to_string(kFormatVersion));
   }
@@ -98,11 +108,12 @@ ReadResult read_records(const std::filesystem::path& file) {
   for (;;) {
     RunRecord record;
     if (!google::protobuf::util::ParseDelimitedFromCodedStream(&record, &coded, &clean_eof)) {
-      if (!clean_eof) {
+      // clean_eof only says that no byte of a length was read: a malformed length (a varint of
+      // more than five bytes) is refused without being consumed, and bytes are left over.
+      if (!clean_eof || result.valid_bytes != bytes.size()) {
         result.complete = false;
-        result.problem = quoted(file) + ": truncated after " +
-                         std::to_string(result.records.size()) + " records at byte " +
-                         std::to_string(result.valid_bytes) + " (of " +
+        result.problem = name + ": truncated after " + std::to_string(result.records.size()) +
+                         " records at byte " + std::to_string(result.valid_bytes) + " (of " +
                          std::to_string(bytes.size()) + ")";
       }
       break;

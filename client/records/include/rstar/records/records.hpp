@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "rstar/records/rstar_records.pb.h"
@@ -59,5 +60,7 @@ struct ReadResult {
 /// readable header, is not a records file, or has a newer format_version than this reader; damage
 /// after the header is reported in the result, not thrown.
 ReadResult read_records(const std::filesystem::path& file);
+/// The same for a records file already in memory; `source` names it in messages.
+ReadResult parse_records(std::string_view bytes, const std::string& source);
 
 }  // namespace rstar::records
