@@ -3,6 +3,8 @@
 rstar_add_test(wire_convert_test test_convert.cpp LIBS rstar_wire_internal GTest::gmock)
 rstar_add_test(wire_dds_test test_dds.cpp tsan_suppressions.cpp
   LIBS rstar_wire_internal GTest::gmock Threads::Threads)
+rstar_add_test(wire_truncated_test test_truncated.cpp tsan_suppressions.cpp
+  LIBS rstar_wire_internal Threads::Threads)
 rstar_add_test(wire_endpoints_test test_endpoints.cpp tsan_suppressions.cpp
   LIBS rstar::wire GTest::gmock Threads::Threads)
 
