@@ -6,6 +6,7 @@ option(RSTAR_BUILD_BENCHMARKS "Build the Google Benchmark suite" ${PROJECT_IS_TO
 option(RSTAR_WERROR "Treat compiler warnings as errors" OFF)
 set(RSTAR_SANITIZE "" CACHE STRING "Sanitizers to build with: '', 'address,undefined' or 'thread'")
 option(RSTAR_NATIVE "Optimise for the building machine (-march=native)" ON)
+option(RSTAR_FUZZ "Build the libFuzzer targets of tests/fuzz (clang only; implies ASan + UBSan)" OFF)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -26,6 +27,17 @@ target_compile_options(rstar_build_flags INTERFACE
   $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>
   $<$<BOOL:${RSTAR_WERROR}>:-Werror>
   $<$<AND:$<BOOL:${RSTAR_NATIVE}>,$<CONFIG:Release,RelWithDebInfo>>:-march=native>)
+if(RSTAR_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "RSTAR_FUZZ=ON needs clang (CC=clang CXX=clang++), not ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  if(RSTAR_SANITIZE AND NOT RSTAR_SANITIZE STREQUAL "address,undefined")
+    message(FATAL_ERROR "RSTAR_FUZZ=ON builds with address,undefined; RSTAR_SANITIZE='${RSTAR_SANITIZE}'")
+  endif()
+  # Every library is instrumented for coverage; only the fuzz targets link libFuzzer's main.
+  set(RSTAR_SANITIZE "address,undefined")
+  target_compile_options(rstar_build_flags INTERFACE -fsanitize=fuzzer-no-link)
+endif()
 if(RSTAR_SANITIZE)
   target_compile_options(rstar_build_flags INTERFACE -fsanitize=${RSTAR_SANITIZE} -fno-omit-frame-pointer
     -fno-sanitize-recover=all)
@@ -49,6 +61,9 @@ add_subdirectory(client)
 if(RSTAR_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(RSTAR_FUZZ AND NOT RSTAR_BUILD_TESTS)
+  add_subdirectory(tests/fuzz)  # (with the tests, tests/ adds it)
 endif()
 
 # ---- Install and export: find_package(rstar CONFIG) gives rstar::client, rstar::core and
