@@ -78,6 +78,39 @@ run_tests() {
   (cd "$root/$dir" && ctest --output-on-failure -j "$jobs" --timeout 900)
 }
 
+# The fuzz step: every libFuzzer target of tests/fuzz, built with clang (ASan + UBSan,
+# coverage-guided), runs RSTAR_FUZZ_SECONDS (default 20) from its seed corpus. A crash, leak, hang
+# (one input over 10 s) or broken invariant fails the step; the input and the log stay in
+# build/fuzz/artifacts. New inputs go to a scratch folder, not to the repository's corpus.
+fuzz() {
+  local dir=build/fuzz seconds=${RSTAR_FUZZ_SECONDS:-20}
+  CC=clang CXX=clang++ cmake -S "$root" -B "$root/$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    -DRSTAR_WERROR=ON -DRSTAR_FUZZ=ON -DRSTAR_BUILD_TESTS=OFF -DRSTAR_BUILD_BENCHMARKS=OFF \
+    -DRSTAR_NATIVE=OFF
+  local targets
+  mapfile -t targets <"$root/$dir/tests/fuzz/fuzz_targets.txt"
+  cmake --build "$root/$dir" -j "$jobs" --target "${targets[@]}"
+  local artifacts=$root/$dir/artifacts scratch t
+  mkdir -p "$artifacts"
+  scratch=$(mktemp -d)
+  for t in "${targets[@]}"; do
+    echo "== fuzz $t: ${seconds}s from tests/fuzz/corpus/$t"
+    mkdir -p "$scratch/$t"
+    if ! ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
+      "$root/$dir/tests/fuzz/$t" "$scratch/$t" "$root/tests/fuzz/corpus/$t" \
+      -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+      -artifact_prefix="$artifacts/$t-" >"$artifacts/$t.log" 2>&1; then
+      tail -n 80 "$artifacts/$t.log" >&2
+      echo "dev.sh: fuzz target $t failed; its input and log are in $artifacts" >&2
+      rm -rf "$scratch"
+      exit 1
+    fi
+    grep -E '^#[0-9]+[[:space:]]+DONE|^stat::number_of_executed_units' "$artifacts/$t.log" || true
+  done
+  rm -rf "$scratch"
+  echo "dev.sh: ${#targets[@]} fuzz targets ran ${seconds}s each without a failure"
+}
+
 test_all() {
   if [ -n "${CI:-}" ] && [ ! -d "$root/../shared/maps/movingai" ]; then
     echo "dev.sh: CI must have ../shared/maps; it is missing" >&2
@@ -91,6 +124,7 @@ test_all() {
   # The sanitizer build checks every 7th Moving AI scenario line to stay within CI's time.
   RSTAR_SCEN_STRIDE=7 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
     run_tests build/asan
+  fuzz
 }
 
 case "${1:-}" in
