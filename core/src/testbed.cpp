@@ -133,7 +133,12 @@ bool add_tetrominoes(Grid& grid, Rng& rng, std::size_t target, const Anchors& an
   std::size_t budget = placement_budget(grid);
   while (grid.blocked_count() < target) {
     if (budget-- == 0) return false;
-    const Tetromino piece = rotated(kTetrominoes[rng.below(7)], rng.below(4));
+    // Two draws as two statements: as arguments of one call their order is unspecified (GCC drew
+    // the rotation first, clang the shape, so the same seed gave another grid). GCC's order is
+    // kept, so the golden testbeds stay what they were.
+    const auto turns = rng.below(4);
+    const auto shape = rng.below(7);
+    const Tetromino piece = rotated(kTetrominoes[shape], turns);
     const std::int32_t s = rng.between(lo, hi);
     std::int32_t units_w = 0;
     std::int32_t units_h = 0;
