@@ -117,6 +117,38 @@ TEST(Bindings, GivenParametersWinAndFloorsHold) {
   EXPECT_EQ(o.m, 100);
 }
 
+TEST(Bindings, OtherCoefficientsBindEveryParameterLeftAtZero) {
+  const RStarBindings b{5, 20, 10, 2.5, 2};
+  // Δ = 5000/5 = 1000, K = max(20, 1000/10) = 100, m = 1000/2.5 = 400, w = 2.
+  const auto p = resolve_rstar_params({}, 0, 5000, CostModel::paper(), b);
+  EXPECT_EQ(p.delta, 1000);
+  EXPECT_EQ(p.k, 100);
+  EXPECT_EQ(p.m, 400);
+  EXPECT_DOUBLE_EQ(p.weight, 2.0);
+  // At dist 1000: Δ = 200, K = max(20, 20) = 20, m = 80; given values still win.
+  const auto q = resolve_rstar_params({7, 0, 0}, 4.0, 1000, CostModel::paper(), b);
+  EXPECT_EQ(q.delta, 200);
+  EXPECT_EQ(q.k, 7);
+  EXPECT_EQ(q.m, 80);
+  EXPECT_DOUBLE_EQ(q.weight, 4.0);
+  // The default argument is the paper's set, and the names resolve to the library's sets.
+  EXPECT_EQ(parse_bindings("paper"), kPaperBindings);
+  EXPECT_EQ(parse_bindings("tuned"), kTunedBindings);
+  EXPECT_THROW((void)parse_bindings("fast"), std::invalid_argument);
+  ASSERT_EQ(named_bindings().size(), 2u);
+  EXPECT_EQ(named_bindings()[0].name, "paper");
+  // bind_rstar_params makes a request that resolves, under the paper's set, to the same.
+  const BoundRequest r = bind_rstar_params({}, 0, 5000, CostModel::paper(), b);
+  EXPECT_EQ(r.params.k, 100);
+  EXPECT_DOUBLE_EQ(r.params.delta, 1000);
+  EXPECT_EQ(r.params.m, 400);
+  EXPECT_DOUBLE_EQ(r.weight, 2.0);
+  const auto o =
+      bind_rstar_params({}, 0, CostModel::octile().dist({0, 0}, {500, 0}), CostModel::octile(), b);
+  EXPECT_DOUBLE_EQ(o.params.delta, 100);  // cells, with octile costs
+  EXPECT_EQ(o.params.k, 100);
+}
+
 TEST(Bindings, CircleCellCounts) {
   EXPECT_EQ(circle_cell_count(1), 4);  // the midpoint circle of radius 1 is the 4 axis cells
   EXPECT_GT(circle_cell_count(50), 250);
