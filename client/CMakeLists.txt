@@ -37,6 +37,7 @@ add_library(rstar_cli STATIC
   cli/experiment_run.cpp
   cli/experiment_report.cpp
   cli/experiment_plots.cpp
+  cli/experiment_fit.cpp
   cli/experiment_command.cpp)
 # The CLI's headers are private to the tool and its tests: included as "cli/...".
 target_include_directories(rstar_cli PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)

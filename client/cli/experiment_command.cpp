@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "cli/experiment_fit.hpp"
 #include "cli/experiment_plots.hpp"
 #include "cli/experiment_report.hpp"
 #include "cli/experiment_run.hpp"
@@ -59,9 +60,8 @@ std::string command_text(const ExperimentCommand& c, const std::string& out) {
   if (!c.types.empty()) s << " --types " << join(c.types);
   if (!c.grids.empty()) s << " --grids " << c.grids;
   if (c.seeds != 1) s << " --seeds " << c.seeds;
-  if (c.variants != std::vector<std::string>{"paper", "tail_safe"}) {
-    s << " --variants " << join(c.variants);
-  }
+  if (!c.variants.empty()) s << " --variants " << join(c.variants);
+  if (c.params != "paper") s << " --params " << c.params;
   if (c.run_timeout_ms != kDefaultRunTimeoutMs) s << " --run-timeout-ms " << c.run_timeout_ms;
   if (c.jobs != 0) s << " --jobs " << c.jobs;
   return s.str();
@@ -177,9 +177,11 @@ CLI::App* add_experiment_command(CLI::App& app, ExperimentCommand& command) {
                 "R* series to run, comma-separated: w (preliminary), m (1), k (2), delta (3), "
                 "delta_k10 (3 with K = max(10, delta/20)) and, beyond the paper, dist (the "
                 "bindings at query distances 500..10000); default all but dist. A* and WA*(3) "
-                "always run")
+                "always run. `--series fit` alone fits the bindings' coefficients instead (see "
+                "below)")
       ->delimiter(',')
       ->check([](const std::string& s) -> std::string {
+        if (s == kFitSeries) return {};
         try {
           (void)parse_series(s);
           return {};
@@ -197,9 +199,14 @@ CLI::App* add_experiment_command(CLI::App& app, ExperimentCommand& command) {
   e->add_option("--seeds", command.seeds, "Repeat each R* run with seeds 1..N (R* is randomized)")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
-  e->add_option("--variants", command.variants, "R* variants, comma-separated")
+  e->add_option("--variants", command.variants,
+                "R* variants, comma-separated; default tail_safe (paper,tail_safe with --quick)")
       ->delimiter(',')
-      ->check(CLI::IsMember({"paper", "tail_safe"}))
+      ->check(CLI::IsMember({"paper", "tail_safe"}));
+  e->add_option("--params", command.params,
+                "Bindings of the runs that take them (the w and dist series, the paths): paper "
+                "or tuned (fitted by --series fit)")
+      ->check(CLI::IsMember({"paper", "tuned"}))
       ->capture_default_str();
   e->add_option("--run-timeout-ms", command.run_timeout_ms,
                 "Deadline of each run; a run that hits it is recorded as timeout")
@@ -208,7 +215,13 @@ CLI::App* add_experiment_command(CLI::App& app, ExperimentCommand& command) {
   e->add_option("--jobs,-j", command.jobs, "Workers; 0 = one per usable core")
       ->check(CLI::Range(std::size_t{0}, std::size_t{256}))
       ->capture_default_str();
-  e->add_option("--maps", command.maps, "Folder of Moving AI street maps for the city grids")
+  e->add_option("--maps", command.maps,
+                "Folder of Moving AI street maps for the city grids; --series fit also runs "
+                "the Moving AI scenarios of every map in the folder above it")
+      ->capture_default_str();
+  e->add_option("--seed", command.seed,
+                "--series fit: seed of the train/test split and of R*'s successor sampling")
+      ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   e->add_flag("--resume", command.resume,
               "Continue the experiment in --out: runs already in records.pb are not run again");
@@ -222,7 +235,8 @@ CLI::App* add_experiment_command(CLI::App& app, ExperimentCommand& command) {
       "dist(s,g) = 5000, costs 10/14, w = 3); series 1 (m), 2 (K) and 3 (delta, K = delta/20) are\n"
       "the paper's 25 R* configurations per grid, 5,250 runs per variant; the weight series and\n"
       "series 3 with K = max(10, delta/20) are run and counted apart, as are A* and WA*(3).\n"
-      "Both R* variants run by default: paper (as published) and tail_safe. --series dist\n"
+      "R* tail_safe runs by default; --variants paper,tail_safe adds R* as published, whose\n"
+      "tail takes about 2,200 CPU-seconds over the full design (--quick runs both). --series dist\n"
       "adds grids of side dist/10 + 1 for dist = 500..10000, with R* at the bindings and A*.\n"
       "\n"
       "Examples:\n"
@@ -230,6 +244,13 @@ CLI::App* add_experiment_command(CLI::App& app, ExperimentCommand& command) {
       "  rstar-client experiment --out exp --maps ../shared/maps/movingai/street\n"
       "  rstar-client experiment --out exp --resume        # after an interruption\n"
       "  rstar-client experiment --out exp-k --series k --types rect --grids 10-19 --seeds 5\n"
+      "  rstar-client experiment --out fit --series fit    # fit a, b, c, d, w of the bindings\n"
+      "\n"
+      "--series fit: R* tail_safe with every combination of Delta = dist/a, K = max(b, Delta/c),\n"
+      "m = Delta/d and w on training grids (dist 1000..8000), scored by the deterministic\n"
+      "J = geometric mean of expansions x length/optimal; then A*, the paper's bindings, the best\n"
+      "and the Pareto front on disjoint test grids (dist 500..10000) and the Moving AI maps.\n"
+      "--quick, --jobs, --maps, --seed, --quiet and --no-plots apply; the other options do not.\n"
       "\n"
       "Exit codes: 0 done, 1 interrupted (rerun with --resume), 2 bad command line or records\n"
       "of another design, 3 --remote or gnuplot not available (all else written), 4 an invalid\n"
@@ -253,7 +274,11 @@ ExperimentDesign design_of(const ExperimentCommand& command) {
       }
     }
     d.variants.clear();
-    for (const std::string& v : command.variants) {
+    const std::vector<std::string> variants = !command.variants.empty() ? command.variants
+                                              : command.quick
+                                                  ? std::vector<std::string>{"paper", "tail_safe"}
+                                                  : std::vector<std::string>{"tail_safe"};
+    for (const std::string& v : variants) {
       const core::RStarVariant variant = core::parse_rstar_variant(v);
       if (std::find(d.variants.begin(), d.variants.end(), variant) == d.variants.end()) {
         d.variants.push_back(variant);
@@ -279,12 +304,29 @@ ExperimentDesign design_of(const ExperimentCommand& command) {
     }
   }
   d.seeds = command.seeds;
+  d.params = command.params;
   d.run_timeout_ms = command.run_timeout_ms;
   return d;
 }
 
 int run_experiment(const ExperimentCommand& command, Context& context,
                    const ExperimentHooks& hooks) {
+  if (std::find(command.series.begin(), command.series.end(), kFitSeries) != command.series.end()) {
+    if (command.series.size() != 1) throw InputError("--series fit runs alone");
+    if (command.remote) throw InputError("--series fit runs on the local worker pool only");
+    FitCommand fit;
+    fit.out = command.out;
+    fit.quick = command.quick;
+    fit.seed = command.seed;
+    fit.jobs = command.jobs;
+    fit.city_maps = command.maps;
+    fs::path street = fs::path(command.maps).lexically_normal();
+    if (!street.has_filename()) street = street.parent_path();  // a trailing '/'
+    fit.movingai = street.parent_path().string();
+    fit.quiet = command.quiet;
+    fit.no_plots = command.no_plots;
+    return run_fit(fit, context);
+  }
   if (command.remote) {
     context.err << "error: --remote needs the DDS path, which this build does not have yet; run "
                    "on the local worker pool (the default)\n";

@@ -26,7 +26,11 @@ struct ExperimentCommand {
   std::vector<std::string> types;
   std::string grids;  ///< "N" (the first N per type) or "A-B" (indices A..B); empty = 70
   std::int32_t seeds = 1;
-  std::vector<std::string> variants = {"paper", "tail_safe"};
+  /// Empty = tail_safe, or both with --quick: the full design with `paper` takes about 2,200
+  /// CPU-seconds (its tail), far over the 10 minutes the default must keep.
+  std::vector<std::string> variants;
+  /// The bindings of the runs that take them (w and dist series): "paper" or "tuned".
+  std::string params = "paper";
   std::int64_t run_timeout_ms = kDefaultRunTimeoutMs;
   std::size_t jobs = 0;  ///< 0 = one worker per usable core
   std::string maps = "../shared/maps/movingai/street";
@@ -34,7 +38,12 @@ struct ExperimentCommand {
   bool quiet = false;
   bool no_plots = false;
   bool mask_times = false;
+  /// --series fit: the split's and R*'s seed.
+  std::uint64_t seed = 1;
 };
+
+/// The --series value that runs the fit of the bindings (experiment_fit.hpp) instead.
+inline constexpr const char* kFitSeries = "fit";
 
 /// In-process hooks for tests.
 struct ExperimentHooks {

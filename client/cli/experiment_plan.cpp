@@ -124,6 +124,7 @@ std::string ExperimentDesign::fingerprint() const {
   for (const core::RStarVariant v : variants)
     f << core::to_string(v) << ';';
   f << " size=" << grid_size << " timeout_ms=" << run_timeout_ms << " costs=10,14";
+  if (params != "paper") f << " params=" << params;  // older records carry no params: paper
   return f.str();
 }
 
@@ -187,6 +188,7 @@ ExperimentPlan expand_plan(const ExperimentDesign& design) {
   if (design.variants.empty()) throw std::invalid_argument("the experiment needs an R* variant");
   if (design.grid_size < 16) throw std::invalid_argument("grids must be at least 16x16");
   if (design.run_timeout_ms < 1) throw std::invalid_argument("the run timeout must be positive");
+  (void)core::parse_bindings(design.params);
 
   ExperimentPlan plan;
   plan.design = design;

@@ -73,6 +73,8 @@ struct ExperimentDesign {
                                               core::RStarVariant::tail_safe};
   std::int32_t grid_size = kPaperGridSize;
   std::int64_t run_timeout_ms = kDefaultRunTimeoutMs;
+  /// The named bindings (core::parse_bindings) of the runs that take them: the w and dist series.
+  std::string params = "paper";
 
   /// The R* series to run, in report order (all but dist when `series` is empty).
   std::vector<SeriesId> r_star_series() const;

@@ -295,8 +295,9 @@ void draw_path_pictures(const fs::path& dir, const ExperimentPlan& plan,
       rstar.variant = v;
       rstar.seed = 1;
       const auto deadline = std::chrono::milliseconds(plan.design.run_timeout_ms);
-      const core::PlanResult r =
-          engine.plan(task.grid, make_run_query(rstar, task), core::Budget::with_timeout(deadline));
+      const core::PlanResult r = engine.plan(
+          task.grid, make_run_query(rstar, task, core::parse_bindings(plan.design.params)),
+          core::Budget::with_timeout(deadline));
       draw_path(canvas, layout, r.path, radius,
                 v == core::RStarVariant::paper ? kPaperColour : kTailSafeColour);
     }

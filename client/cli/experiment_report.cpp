@@ -345,6 +345,7 @@ Aggregates aggregate(const ExperimentPlan& plan,
     const double time_s = static_cast<double>(o->telemetry.time_us) * 1e-6;
     if (variant) {
       a.rstar_time_s[*variant] += time_s;
+      a.rstar_cpu_s[*variant] += static_cast<double>(o->cpu_us) * 1e-6;
     } else {
       a.reference_time_s += time_s;
     }
@@ -497,7 +498,21 @@ std::string experiment_report(const ExperimentPlan& plan,
   for (std::size_t i = 0; i < variants.size(); ++i)
     r << (i ? ", " : "") << '`' << variant_name(variants[i]) << '`';
   r << "; " << d.seeds << (d.seeds == 1 ? " seed" : " seeds") << " per R* run (the paper ran "
-    << "each once).\n";
+    << "each once).";
+  if (std::find(variants.begin(), variants.end(), core::RStarVariant::paper) == variants.end()) {
+    r << " R* `paper` (as published) was not run: the default leaves it out, as its tail alone "
+         "takes about 2,200 CPU-seconds over the full design (288 of its 8,190 runs hit the 10 s "
+         "deadline in tests/experiment/results/report.md); `--variants paper,tail_safe` runs it.";
+  }
+  r << "\n";
+  if (d.params != "paper") {
+    const core::RStarBindings b = core::parse_bindings(d.params);
+    r << "- Parameter set `" << d.params << "`: Δ = dist/" << format_number(b.a) << ", K = max("
+      << b.b << ", Δ/" << format_number(b.c) << "), m = Δ/" << format_number(b.d)
+      << ", w = " << format_number(b.w)
+      << " wherever a run takes the bindings (the w series for Δ, K and m; the dist series and "
+         "the paths for all four); the paper's series keep their fixed values.\n";
+  }
   r << "- Series:\n";
   for (const SeriesId s : series) {
     const SeriesInfo& info = series_info(s);

@@ -311,7 +311,8 @@ core::TestbedTask make_grid(const GridId& grid, const ExperimentDesign& design,
   return core::generate_testbed(grid.type, grid.seed(), options);
 }
 
-core::Query make_run_query(const PlannedRun& run, const core::TestbedTask& task) {
+core::Query make_run_query(const PlannedRun& run, const core::TestbedTask& task,
+                           const core::RStarBindings& bindings) {
   core::Query q;
   q.start = task.start;
   q.goal = task.goal;
@@ -322,6 +323,12 @@ core::Query make_run_query(const PlannedRun& run, const core::TestbedTask& task)
   q.rstar = run.params;
   q.variant = run.variant;
   q.seed = run.algorithm == core::Algorithm::rstar ? run.seed : 1;
+  if (run.algorithm == core::Algorithm::rstar && bindings != core::kPaperBindings) {
+    const core::BoundRequest bound = core::bind_rstar_params(
+        q.rstar, q.weight, q.costs.dist(q.start, q.goal), q.costs, bindings);
+    q.rstar = bound.params;
+    q.weight = bound.weight;
+  }
   return q;
 }
 
@@ -394,6 +401,7 @@ ExecutionResult execute_plan(const ExperimentPlan& plan, const ExecutionOptions&
   std::stop_source failed;
   std::exception_ptr first_error;
   const auto timeout = std::chrono::milliseconds(plan.design.run_timeout_ms);
+  const core::RStarBindings bindings = core::parse_bindings(plan.design.params);
 
   auto stopping = [&] { return options.stop.stop_requested() || failed.stop_requested(); };
   auto work = [&] {
@@ -424,7 +432,7 @@ ExecutionResult execute_plan(const ExperimentPlan& plan, const ExecutionOptions&
           if (stopping()) break;
           const PlannedRun& run = plan.runs[index];
           if (options.before_run) options.before_run(run);
-          const core::Query query = make_run_query(run, task);
+          const core::Query query = make_run_query(run, task, bindings);
           const std::int64_t cpu0 = thread_cpu_us();
           const core::PlanResult answer =
               planner->plan(task.grid, grid_id, query, core::Budget::with_timeout(timeout));

@@ -55,8 +55,10 @@ std::size_t usable_cores();
 core::TestbedTask make_grid(const GridId& grid, const ExperimentDesign& design,
                             const std::filesystem::path& city_maps);
 
-/// The query and budget of a planned run on its grid (costs 10/14, no corner cutting).
-core::Query make_run_query(const PlannedRun& run, const core::TestbedTask& task);
+/// The query of a planned run on its grid (costs 10/14, no corner cutting). R* parameters the run
+/// leaves at 0 come from `bindings`: the paper's are left to the core, others resolved here.
+core::Query make_run_query(const PlannedRun& run, const core::TestbedTask& task,
+                           const core::RStarBindings& bindings = core::kPaperBindings);
 
 enum class ProgressMode : std::uint8_t { none, live, lines };
 

@@ -35,6 +35,14 @@ void add_planner_options(CLI::App& app, PlannerOptions& options) {
       ->check(CLI::IsMember({"tail_safe", "paper"}))
       ->capture_default_str()
       ->group(group);
+  app.add_option("--params", options.params,
+                 "R*: the bindings that set K, delta, m and weight when they are 0: paper "
+                 "(delta = dist/10, K = max(10, delta/20), m = delta/5, w = 3) or tuned (delta = "
+                 "dist/10, K = max(10, delta/40), m = delta/7, w = 5: fewer expansions, longer "
+                 "paths; fitted by `experiment --series fit`, see the README)")
+      ->check(CLI::IsMember({"paper", "tuned"}))
+      ->capture_default_str()
+      ->group(group);
   app.add_option("--K,--k", options.k,
                  "R*: successors per expansion; 0 = binding K = max(10, delta/20)")
       ->check(CLI::NonNegativeNumber)
@@ -109,6 +117,13 @@ core::Query make_query(const PlannerOptions& options, core::Cell start, core::Ce
   query.rstar.delta = options.delta;
   query.rstar.m = options.m;
   query.seed = options.seed;
+  const core::RStarBindings bindings = core::parse_bindings(options.params);
+  if (query.algorithm == core::Algorithm::rstar && options.params != "paper") {
+    const core::BoundRequest bound = core::bind_rstar_params(
+        query.rstar, query.weight, query.costs.dist(start, goal), query.costs, bindings);
+    query.rstar = bound.params;
+    query.weight = bound.weight;
+  }
   return query;
 }
 

@@ -19,6 +19,8 @@ namespace rstar::cli {
 struct PlannerOptions {
   std::string algorithm = "rstar";
   std::string variant = "tail_safe";
+  /// The bindings that set what K, delta, m and weight leave at 0: "paper" or "tuned".
+  std::string params = "paper";
   std::int32_t k = 0;
   double delta = 0;
   std::int64_t m = 0;
@@ -30,12 +32,16 @@ struct PlannerOptions {
   std::uint64_t max_expansions = 0;
 };
 
-/// Adds --algorithm, --variant, --K, --delta, --m, --weight, --seed, --costs, --corner-cutting,
+/// Adds --algorithm, --variant, --params, --K, --delta, --m, --weight, --seed, --costs,
+/// --corner-cutting,
 /// --timeout-ms and --max-expansions, validated by CLI11, under an option group "Planner".
 void add_planner_options(CLI::App& app, PlannerOptions& options);
 
-/// The query the options describe. Throws std::invalid_argument for an unknown algorithm, variant
-/// or cost model; numeric ranges are left to core::validate (Engine reports invalid_params).
+/// The query the options describe. Throws std::invalid_argument for an unknown algorithm, variant,
+/// parameter set or cost model; numeric ranges are left to core::validate (Engine reports
+/// invalid_params). For R* with a parameter set other than the paper's, the set is resolved here
+/// for dist(start, goal), so the query carries explicit K, delta, m and weight (and travels as
+/// such to a server, which knows only the paper's bindings).
 core::Query make_query(const PlannerOptions& options, core::Cell start, core::Cell goal);
 
 /// The budget the options describe, with the deadline counted from now: call it just before

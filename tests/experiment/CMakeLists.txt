@@ -4,6 +4,7 @@ rstar_add_test(rstar_experiment_tests
   test_records.cpp
   test_plan.cpp
   test_experiment.cpp
+  test_fit.cpp
   LIBS rstar_cli rstar::records spdlog::spdlog Threads::Threads)
 add_dependencies(rstar_experiment_tests rstar-client)
 target_compile_definitions(rstar_experiment_tests PRIVATE

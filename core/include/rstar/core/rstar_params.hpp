@@ -40,9 +40,11 @@ struct RStarBindings {
 
 /// Yakovlev, Baskin & Hramoin (2014): Δ = dist/10, K = max(10, Δ/20), m = Δ/5, w = 3. The default.
 inline constexpr RStarBindings kPaperBindings{10, 10, 20, 5, 3};
-/// Fitted on generated training grids for R* tail_safe (`rstar-client experiment fit`; the
-/// evidence is in tests/experiment/results/fit/report.md): opt-in, the paper's stay the default.
-inline constexpr RStarBindings kTunedBindings{10, 10, 20, 5, 3};
+/// The best of 1,680 sets on generated training grids for R* tail_safe (`rstar-client experiment
+/// --series fit`; tests/experiment/results/fit/report.md): Δ = dist/10, K = max(10, Δ/40),
+/// m = Δ/7, w = 5. On the test grids its objective (expansions × length/optimal) is 7 % below
+/// the paper's, with paths about 3.5 % longer: under the fit's 10 % margin, so opt-in only.
+inline constexpr RStarBindings kTunedBindings{10, 10, 40, 7, 5};
 
 /// A named set of bindings, as `--params` spells it.
 struct NamedBindings {
