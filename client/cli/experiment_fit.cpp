@@ -747,7 +747,8 @@ int run_fit(const FitCommand& command, Context& context, FitOutcome* outcome) {
     auto dist_fig = [&] {
       std::ostringstream g;
       g << "set multiplot layout 1,3 title 'The bindings by query distance (test grids)' "
-           "noenhanced\nset logscale x\nset xlabel 'dist(s,g)'\nset key top left noenhanced\nset "
+           "noenhanced\nset logscale x\nset autoscale xfix\nset xlabel 'dist(s,g)'\nset key top "
+           "left noenhanced\nset "
            "grid\n";
       const char* ys[] = {"expansions, geometric mean", "length / optimal, geometric mean",
                           "worker CPU ms, median"};
