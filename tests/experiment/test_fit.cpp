@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <regex>
 #include <set>
 #include <sstream>
 #include <string>
@@ -162,6 +163,41 @@ TEST(ParamsTuned, ResolvesToTheStatedCoefficientsAndScalesWithDist) {
   EXPECT_EQ(ran.m,
             std::max(static_cast<std::int64_t>(std::floor(5000 / t.a) / t.d), std::int64_t{50}));
   EXPECT_DOUBLE_EQ(ran.weight, t.w);
+}
+
+/// The number after "NAME": in plan's JSON.
+double json_number(const std::string& json, const std::string& name) {
+  std::smatch m;
+  if (!std::regex_search(json, m, std::regex("\"" + name + "\":\\s*([0-9.]+)"))) return -1;
+  return std::stod(m[1].str());
+}
+
+TEST(ParamsTuned, PlanRunsTheTunedSetForItsQuery) {
+  const auto maps = test::maps_dir();
+  if (!maps)
+    GTEST_SKIP() << "RSTAR_MAPS_DIR is not set or missing: this test plans on Berlin_0_512";
+  const std::string map = (*maps / "movingai" / "street" / "Berlin_0_512.map").string();
+  auto plan = [&](const std::string& params) {
+    std::ostringstream out;
+    std::ostringstream err;
+    const std::vector<std::string> args = {"plan",     "--local", "--map",    map,
+                                           "--start",  "10,10",   "--goal",   "500,490",
+                                           "--params", params,    "--format", "json"};
+    EXPECT_EQ(run_cli(args, out, err), kExitOk) << err.str();
+    return out.str();
+  };
+  const double dist = static_cast<double>(core::CostModel::paper().dist({10, 10}, {500, 490}));
+  for (const auto& [name, b] : {std::pair{std::string("tuned"), core::kTunedBindings},
+                                std::pair{std::string("paper"), core::kPaperBindings}}) {
+    const std::string json = plan(name);
+    const double delta = std::floor(dist / b.a);
+    EXPECT_DOUBLE_EQ(json_number(json, "delta"), delta) << name;
+    EXPECT_DOUBLE_EQ(json_number(json, "K"), std::max<double>(b.b, std::floor(delta / b.c)))
+        << name;
+    EXPECT_DOUBLE_EQ(json_number(json, "m"), std::floor(delta / b.d)) << name;
+    EXPECT_DOUBLE_EQ(json_number(json, "weight"), b.w) << name;
+    EXPECT_NE(json.find("\"status\": \"ok\""), std::string::npos) << json;
+  }
 }
 
 TEST(ExperimentDefaults, TheFullDesignRunsTailSafeAloneAndParamsChangeTheFingerprint) {
