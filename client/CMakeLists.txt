@@ -37,6 +37,7 @@ add_library(rstar_cli STATIC
   cli/experiment_run.cpp
   cli/experiment_report.cpp
   cli/experiment_plots.cpp
+  cli/experiment_fit.cpp
   cli/experiment_command.cpp
   cli/histogram.cpp
   cli/load_engine.cpp
