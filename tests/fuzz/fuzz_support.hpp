@@ -2,6 +2,7 @@
 // What the fuzz targets share: a reader that turns the fuzzer's bytes into typed fields, and
 // require(), which aborts (a crash libFuzzer reports and keeps) when an invariant fails.
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
@@ -31,15 +32,15 @@ class ByteReader {
 
   std::uint8_t byte() { return pos_ < size_ ? data_[pos_++] : 0; }
   bool flag() { return (byte() & 1) != 0; }
-  /// The raw bytes of a trivially copyable value, little-endian as in memory.
+  /// The raw bytes of a trivially copyable value, little-endian as in memory; bytes past the end
+  /// read as zero.
   template <class T>
   T raw() {
     static_assert(std::is_trivially_copyable_v<T>);
-    unsigned char bytes[sizeof(T)] = {};
-    for (unsigned char& b : bytes)
-      b = byte();
-    T value;
-    std::memcpy(&value, bytes, sizeof(T));
+    T value{};
+    const std::size_t n = std::min(sizeof(T), size_ - pos_);
+    if (n > 0) std::memcpy(&value, data_ + pos_, n);
+    pos_ += n;
     return value;
   }
   /// Mostly small values, any value sometimes: a first byte below 0x80 is the value itself;
