@@ -3,7 +3,9 @@
 #   docker/dev.sh deps    install the Debian packages rstar needs (the Dockerfile runs this too)
 #   docker/dev.sh build   deps + a release build in build/release
 #   docker/dev.sh demo    build + the main job: rstar-server and rstar-client planning over DDS
-#   docker/dev.sh test    deps + release, ASan+UBSan and TSan builds, every test, the format check
+#   docker/dev.sh test    deps + release, ASan+UBSan and TSan builds, every test, the format check,
+#                         and every fuzz target for RSTAR_FUZZ_SECONDS (20) each
+#   docker/dev.sh fuzz    deps + the fuzz targets alone (clang, libFuzzer)
 # Run as root (or with sudo available). Nothing but Debian packages is downloaded.
 set -euo pipefail
 
@@ -159,11 +161,12 @@ test_all() {
 
 case "${1:-}" in
   deps) deps ;;
+  fuzz) deps && fuzz ;;
   build) deps && build_release ;;
   demo) deps && build_release && demo ;;
   test) deps && test_all ;;
   *)
-    sed -n '2,7p' "${BASH_SOURCE[0]}"
+    sed -n '2,9p' "${BASH_SOURCE[0]}"
     exit 2
     ;;
 esac
