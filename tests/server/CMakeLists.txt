@@ -16,4 +16,7 @@ rstar_add_test(server_flood_test test_flood.cpp ../wire/tsan_suppressions.cpp
   LIBS rstar::server rstar::wire GTest::gmock Threads::Threads)
 add_dependencies(server_flood_test rstar-server)
 target_compile_definitions(server_flood_test PRIVATE
-  RSTAR_SERVER_BINARY="$<TARGET_FILE:rstar-server>" $<$<BOOL:${RSTAR_SANITIZE}>:RSTAR_SANITIZED>)
+  RSTAR_SERVER_BINARY="$<TARGET_FILE:rstar-server>")
+if(RSTAR_SANITIZE)
+  target_compile_definitions(server_flood_test PRIVATE RSTAR_SANITIZED)
+endif()
