@@ -8,10 +8,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
-#include <regex>
 #include <set>
 #include <sstream>
 #include <string>
@@ -165,11 +165,13 @@ TEST(ParamsTuned, ResolvesToTheStatedCoefficientsAndScalesWithDist) {
   EXPECT_DOUBLE_EQ(ran.weight, t.w);
 }
 
-/// The number after "NAME": in plan's JSON.
+/// The number after "NAME": in plan's JSON, or -1. (No std::regex: g++ 12 warns inside it under
+/// the sanitizers.)
 double json_number(const std::string& json, const std::string& name) {
-  std::smatch m;
-  if (!std::regex_search(json, m, std::regex("\"" + name + "\":\\s*([0-9.]+)"))) return -1;
-  return std::stod(m[1].str());
+  const std::string key = "\"" + name + "\":";
+  const std::size_t at = json.find(key);
+  if (at == std::string::npos) return -1;
+  return std::strtod(json.c_str() + at + key.size(), nullptr);
 }
 
 TEST(ParamsTuned, PlanRunsTheTunedSetForItsQuery) {
