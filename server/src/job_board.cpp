@@ -4,7 +4,31 @@
 
 namespace rstar::server {
 
-JobBoard::JobBoard(std::size_t capacity) : capacity_(capacity) {}
+namespace {
+
+/// Tells the core it is in a spin-wait loop (frees pipeline resources for the sibling thread).
+inline void cpu_relax() {
+#if defined(__x86_64__) || defined(__i386__)
+  __builtin_ia32_pause();
+#elif defined(__aarch64__)
+  asm volatile("yield");
+#endif
+}
+
+}  // namespace
+
+JobBoard::JobBoard(std::size_t capacity, std::chrono::microseconds idle_spin)
+    : capacity_(capacity), idle_spin_(idle_spin) {}
+
+void JobBoard::spin_while_idle() const {
+  if (idle_spin_.count() <= 0 || ready_hint_.load(std::memory_order_relaxed)) return;
+  const auto until = Clock::now() + idle_spin_;
+  int polls = 0;
+  while (!ready_hint_.load(std::memory_order_relaxed)) {
+    cpu_relax();
+    if (++polls % 64 == 0 && Clock::now() >= until) return;  // the clock costs more than a poll
+  }
+}
 
 JobBoard::Push JobBoard::push(JobPtr job) {
   {
@@ -21,12 +45,14 @@ JobBoard::Push JobBoard::push(JobPtr job) {
     if (fifo.empty()) rotation_.push_back(job->key.client_id);
     fifo.push_back(std::move(job));
     ++depth_;
+    publish_ready();
   }
   ready_.notify_one();
   return Push::queued;
 }
 
 JobPtr JobBoard::pop() {
+  spin_while_idle();
   std::unique_lock lock(mutex_);
   ready_.wait(lock, [&] { return closed_ || (!paused_ && depth_ > 0); });
   if (closed_) return nullptr;
@@ -41,6 +67,7 @@ JobPtr JobBoard::pop() {
     rotation_.push_back(client);  // its next request waits for every other client's turn
   }
   --depth_;
+  publish_ready();
   running_.emplace(job->key, job);
   return job;
 }
@@ -58,6 +85,7 @@ void JobBoard::unqueue(const JobPtr& job) {
   if (it == fifo.end()) return;
   fifo.erase(it);
   --depth_;
+  publish_ready();
   if (fifo.empty()) {
     queues_.erase(q);
     rotation_.remove(job->key.client_id);
@@ -118,6 +146,7 @@ std::vector<JobPtr> JobBoard::close() {
     queues_.clear();
     rotation_.clear();
     depth_ = 0;
+    publish_ready();
   }
   ready_.notify_all();
   return queued;
@@ -136,6 +165,7 @@ void JobBoard::pause(bool paused) {
   {
     std::lock_guard lock(mutex_);
     paused_ = paused;
+    publish_ready();
   }
   ready_.notify_all();
 }

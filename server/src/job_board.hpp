@@ -6,6 +6,8 @@
 // round-robin order, so one client's burst cannot hold back another's single request. The
 // capacity is shared (a per-client cap can be added in push()).
 
+#include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <cstddef>
 #include <deque>
@@ -21,7 +23,9 @@ namespace rstar::server {
 
 class JobBoard {
  public:
-  explicit JobBoard(std::size_t capacity);
+  /// `idle_spin`: how long pop() polls an empty queue before it waits on the condition variable.
+  explicit JobBoard(std::size_t capacity,
+                    std::chrono::microseconds idle_spin = std::chrono::microseconds{0});
 
   enum class Push { queued, full, duplicate, closed };
   /// Queues the job unless the queue is full, a job with the same key is queued or running, or
@@ -29,7 +33,8 @@ class JobBoard {
   Push push(JobPtr job);
 
   /// Blocks until a job may run (not paused, queue not empty), marks it running and returns it;
-  /// nullptr once the board is closed (queued jobs are not handed out after close()).
+  /// nullptr once the board is closed (queued jobs are not handed out after close()). With an
+  /// idle spin, an empty queue is polled (without the lock) for that long before it blocks.
   JobPtr pop();
   /// The worker is done with a job pop() returned.
   void finish(const Job& job);
@@ -66,7 +71,17 @@ class JobBoard {
   /// Removes a queued job from its client's FIFO (and the client from the rotation when empty).
   void unqueue(const JobPtr& job);
 
+  /// Polls until the queue looks non-empty or `idle_spin_` has passed.
+  void spin_while_idle() const;
+  /// Whether pop() would return now (a job to hand out, or closed), readable without the lock.
+  /// Called under the lock after every change of depth_, paused_ or closed_.
+  void publish_ready() {
+    ready_hint_.store(closed_ || (!paused_ && depth_ > 0), std::memory_order_relaxed);
+  }
+
   const std::size_t capacity_;
+  const std::chrono::microseconds idle_spin_;
+  std::atomic<bool> ready_hint_{false};
   mutable std::mutex mutex_;
   std::condition_variable ready_;
   /// Per-client FIFOs; a client is in rotation_ exactly when its FIFO is non-empty.

@@ -47,6 +47,7 @@ std::optional<CommandLine> parse_command_line(std::span<const std::string> args,
   std::optional<std::uint32_t> domain;
   std::uint64_t status_period_ms = static_cast<std::uint64_t>(o.status_period.count());
   std::uint64_t grace_ms = static_cast<std::uint64_t>(o.shutdown_grace.count());
+  std::uint64_t spin_us = static_cast<std::uint64_t>(o.idle_spin.count());
 
   CLI::App app(
       "rstar-server: plans paths on occupancy grids for clients over DDS (R*, A*, WA*).\n"
@@ -104,6 +105,13 @@ std::optional<CommandLine> parse_command_line(std::span<const std::string> args,
       ->envname("RSTAR_SHUTDOWN_GRACE_MS")
       ->capture_default_str()
       ->check(CLI::Range(std::uint64_t{0}, std::uint64_t{3'600'000}));
+  app.add_option("--idle-spin-us", spin_us,
+                 "how long an idle worker polls the queue before it sleeps: a request arriving "
+                 "meanwhile skips a thread wake-up (lower latency at low load, up to this much CPU "
+                 "per idle moment; 0 = never spin)")
+      ->envname("RSTAR_IDLE_SPIN_US")
+      ->capture_default_str()
+      ->check(CLI::Range(std::uint64_t{0}, std::uint64_t{100'000}));
   app.add_option("--log-level", cl.log_level,
                  "trace, debug (one line per request), info (a summary every 10 s), warn, error, "
                  "critical, off")
@@ -122,6 +130,7 @@ std::optional<CommandLine> parse_command_line(std::span<const std::string> args,
   if (domain) o.domain = *domain;
   o.status_period = std::chrono::milliseconds(status_period_ms);
   o.shutdown_grace = std::chrono::milliseconds(grace_ms);
+  o.idle_spin = std::chrono::microseconds(spin_us);
   if (o.default_timeout_ms > o.max_timeout_ms) {
     err << "--default-timeout-ms " << o.default_timeout_ms << " is over --max-timeout-ms "
         << o.max_timeout_ms << "\n";

@@ -134,7 +134,7 @@ class Server::Impl {
   explicit Impl(ServerOptions options)
       : options_(std::move(options)),
         limits_{options_.max_cells, options_.max_path_cells},
-        board_(options_.queue_capacity),
+        board_(options_.queue_capacity, options_.idle_spin),
         maps_(limits_) {
     check_options(options_);
     if (options_.workers == 0) options_.workers = usable_cores();

@@ -2,7 +2,8 @@
 // Prints figures; never pass/fail. Three parts, repeated --runs times, with medians at the end:
 //  1. service overhead = end-to-end latency (rstar::client) − planning time (the server's
 //     telemetry), p50 and p99, one request at a time against an rstar-server process, for an
-//     inline 501×501 grid and for the same grid by map reference;
+//     inline 501×501 grid and for the same grid by map reference, once with the server's default
+//     (idle workers sleep) and once with --idle-spin-us (idle workers poll the queue first);
 //  2. the transport's floor for the same payloads: ddsperf ping / pong between two processes on
 //     the same domain and CYCLONEDDS_URI, round-trip p50 and p99;
 //  3. throughput with 1 and 2 server workers (map references, several requests in flight)
@@ -10,7 +11,7 @@
 //
 //   rstar_service_bench [--server EXE] [--ddsperf EXE] [--domain D] [--runs R] [--requests N]
 //                       [--throughput-requests M] [--algorithm astar|wastar|rstar]
-//                       [--costs S,D|octile] [--size N] [--routing]
+//                       [--costs S,D|octile] [--size N] [--idle-spin-us U] [--routing]
 //  --routing: instead, the cost of rstar's reply routing (every client of the partition receives
 //  every reply and its reader's client-id filter drops the others') against a reply reaching only
 //  the client that asked, with 0, 8 and 32 idle clients.
@@ -43,6 +44,7 @@
 #include <stdexcept>
 #include <string>
 #include <thread>
+#include <tuple>
 #include <vector>
 
 #include "rstar/client/client.hpp"
@@ -73,6 +75,8 @@ struct Options {
   std::int32_t size = 501;  ///< of the throughput workload's grids
   /// --routing: measure reply routing (filter vs. per-client partition) instead.
   bool routing = false;
+  /// The overhead is measured twice: the server's default (no idle spin) and with this spin.
+  int idle_spin_us = 300;
 };
 
 double percentile(std::vector<double> v, double p) {
@@ -132,11 +136,11 @@ fs::path scratch(const std::string& name) {
 /// An rstar-server process on its own partition.
 class ServerProcess {
  public:
-  ServerProcess(const Options& o, int workers, const std::string& partition)
+  ServerProcess(const Options& o, int workers, const std::string& partition, int idle_spin_us = 0)
       : log_(scratch("server.log")),
         child_({o.server, "--domain", std::to_string(o.domain), "--partition", partition,
                 "--workers", std::to_string(workers), "--queue", "1024", "--log-level", "warn",
-                "--status-period-ms", "1000"},
+                "--status-period-ms", "1000", "--idle-spin-us", std::to_string(idle_spin_us)},
                log_) {}
   /// CPU time the server process's threads have used so far, in ns resolution (the sum of
   /// /proc/PID/task/*/schedstat; utime and stime count only clock ticks).
@@ -322,6 +326,8 @@ Throughput service_throughput(Client& client, const Workload& w, int total, int 
 struct Run {
   Overhead inline_grid;
   Overhead by_reference;
+  Overhead inline_spin;  ///< the same with the server's workers spinning when idle
+  Overhead by_reference_spin;
   PingFigures ping_grid;
   PingFigures ping_reply;
   std::map<int, Throughput> service;
@@ -337,16 +343,20 @@ Run run_once(const Options& o, int run_index) {
   co.domain = o.domain;
   co.partitions = {partition};
   std::size_t path_cells = 0;
-  {
-    ServerProcess server(o, 1, partition);
-    Client client(co);
+  // Returns {inline, by reference} against a fresh 1-worker server with the given idle spin.
+  auto overheads = [&](int idle_spin_us) {
+    const std::string part = partition + "/spin" + std::to_string(idle_spin_us);
+    ServerProcess server(o, 1, part, idle_spin_us);
+    rstar::client::ClientOptions oco = co;
+    oco.partitions = {part};
+    Client client(oco);
     if (!client.wait_for_server(30s)) throw std::runtime_error("rstar-server did not appear");
     Request inline_grid;
     inline_grid.query.start = task.start;
     inline_grid.query.goal = task.goal;
     inline_grid.query.algorithm = rstar::core::Algorithm::astar;
     inline_grid.grid = rstar::client::to_occupancy(task.grid);  // a robot's values, converted once
-    run.inline_grid = measure_overhead(client, inline_grid, o.requests);
+    const Overhead in = measure_overhead(client, inline_grid, o.requests);
     path_cells = client.plan(inline_grid, 30s).path.size();
 
     client.publish_map("bench-map", 1, task.grid);
@@ -355,8 +365,10 @@ Run run_once(const Options& o, int run_index) {
     while (client.plan(by_ref, 30s).status == Status::unknown_map) {
       std::this_thread::sleep_for(1ms);  // the map is on its way
     }
-    run.by_reference = measure_overhead(client, by_ref, o.requests);
-  }
+    return std::pair{in, measure_overhead(client, by_ref, o.requests)};
+  };
+  std::tie(run.inline_grid, run.by_reference) = overheads(0);
+  std::tie(run.inline_spin, run.by_reference_spin) = overheads(o.idle_spin_us);
   // The payloads: the grid's values (the request is a little more), and the reply's path.
   run.ping_grid = ddsperf_roundtrip(o, task.grid.cell_count(), 5);
   run.ping_reply = ddsperf_roundtrip(o, 8 * path_cells + 100, 5);
@@ -470,10 +482,13 @@ void run_routing(const Options& o) {
 void print_run(const Run& r, int index) {
   std::cout << "run " << index << ": overhead p50/p99 us  inline " << fixed(r.inline_grid.p50_us)
             << "/" << fixed(r.inline_grid.p99_us) << "  by-ref " << fixed(r.by_reference.p50_us)
-            << "/" << fixed(r.by_reference.p99_us) << "  (planning p50 "
-            << fixed(r.inline_grid.planning_p50_us) << " us)  ddsperf rtt p50/p99 us  grid "
-            << fixed(r.ping_grid.p50_us) << "/" << fixed(r.ping_grid.p99_us) << "  reply "
-            << fixed(r.ping_reply.p50_us) << "/" << fixed(r.ping_reply.p99_us) << "\n       "
+            << "/" << fixed(r.by_reference.p99_us) << "  spinning: inline "
+            << fixed(r.inline_spin.p50_us) << "/" << fixed(r.inline_spin.p99_us) << " by-ref "
+            << fixed(r.by_reference_spin.p50_us) << "/" << fixed(r.by_reference_spin.p99_us)
+            << "  (planning p50 " << fixed(r.inline_grid.planning_p50_us)
+            << " us)  ddsperf rtt p50/p99 us  grid " << fixed(r.ping_grid.p50_us) << "/"
+            << fixed(r.ping_grid.p99_us) << "  reply " << fixed(r.ping_reply.p50_us) << "/"
+            << fixed(r.ping_reply.p99_us) << "\n       "
             << "throughput req/s  service 1w " << fixed(r.service.at(1).per_second, 1) << " 2w "
             << fixed(r.service.at(2).per_second, 1) << "  in-process 1t "
             << fixed(r.in_process.at(1).per_second, 1) << " 2t "
@@ -489,7 +504,7 @@ int usage(const char* problem) {
       << "rstar_service_bench: " << problem
       << "\nusage: rstar_service_bench [--server EXE] [--ddsperf EXE] [--domain D] [--runs R] "
          "[--requests N] [--throughput-requests M] [--algorithm astar|wastar|rstar] [--costs "
-         "S,D|octile] [--size N] [--routing]\n";
+         "S,D|octile] [--size N] [--idle-spin-us U] [--routing]\n";
   return 2;
 }
 
@@ -523,6 +538,8 @@ int main(int argc, char** argv) {
       o.costs = value;
     } else if (arg == "--size") {
       o.size = std::stoi(value);
+    } else if (arg == "--idle-spin-us") {
+      o.idle_spin_us = std::stoi(value);
     } else {
       return usage(("unknown option " + arg).c_str());
     }
@@ -560,6 +577,12 @@ int main(int argc, char** argv) {
               << "  service overhead, map reference:                    p50 "
               << fixed(med([](const Run& r) { return r.by_reference.p50_us; })) << " us, p99 "
               << fixed(med([](const Run& r) { return r.by_reference.p99_us; })) << " us\n"
+              << "  the same, workers spinning " << o.idle_spin_us << " us when idle: inline p50 "
+              << fixed(med([](const Run& r) { return r.inline_spin.p50_us; })) << " us, p99 "
+              << fixed(med([](const Run& r) { return r.inline_spin.p99_us; }))
+              << " us; by reference p50 "
+              << fixed(med([](const Run& r) { return r.by_reference_spin.p50_us; })) << " us, p99 "
+              << fixed(med([](const Run& r) { return r.by_reference_spin.p99_us; })) << " us\n"
               << "  ddsperf round trip, " << 501 * 501 << " B each way:            p50 "
               << fixed(med([](const Run& r) { return r.ping_grid.p50_us; })) << " us, p99 "
               << fixed(med([](const Run& r) { return r.ping_grid.p99_us; })) << " us\n"

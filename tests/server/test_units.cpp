@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -175,6 +176,31 @@ TEST(JobBoard, IsBoundedAndRefusesDuplicates) {
   EXPECT_EQ(board.push(job(1, 1)), JobBoard::Push::duplicate);  // still running
   board.finish(*running);
   EXPECT_EQ(board.in_flight(), 0u);
+}
+
+// A long idle spin (60 s) must not delay anything: a push is seen by the spinning pop(), and
+// close() ends it. Were either missed, the pop would sit out the spin and the waits below would
+// fail.
+TEST(JobBoard, AnIdleSpinEndsOnAPushAndOnClose) {
+  JobBoard board(4, std::chrono::seconds(60));
+  auto first = std::async(std::launch::async, [&] { return board.pop(); });
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));  // let it start spinning
+  board.pause(true);
+  board.push(job(1, 1));
+  EXPECT_EQ(first.wait_for(std::chrono::milliseconds(50)), std::future_status::timeout)
+      << "a paused board handed out a job";
+  board.pause(false);
+  ASSERT_EQ(first.wait_for(std::chrono::seconds(20)), std::future_status::ready);
+  const JobPtr j = first.get();
+  ASSERT_NE(j, nullptr);
+  EXPECT_EQ(j->key.request_id, 1u);
+  board.finish(*j);
+
+  auto second = std::async(std::launch::async, [&] { return board.pop(); });
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  EXPECT_TRUE(board.close().empty());
+  ASSERT_EQ(second.wait_for(std::chrono::seconds(20)), std::future_status::ready);
+  EXPECT_EQ(second.get(), nullptr);
 }
 
 TEST(JobBoard, TakesFromClientsInRoundRobin) {

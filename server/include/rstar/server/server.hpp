@@ -42,6 +42,10 @@ struct ServerOptions {
   std::chrono::milliseconds status_period{1000};
   /// On request_stop(): how long running requests may still finish before they are stopped.
   std::chrono::milliseconds shutdown_grace{5000};
+  /// How long a worker that finds the queue empty keeps polling it before it sleeps. A request
+  /// that arrives meanwhile starts without a thread wake-up (tens of µs on a VM), at the price of
+  /// up to this much CPU per idle moment; 0 = sleep at once. Never spent while work is queued.
+  std::chrono::microseconds idle_spin{0};
 };
 
 /// Totals since start(); the gauges (queue_depth, in_flight) are as of the call. Every request
