@@ -27,6 +27,7 @@ add_library(rstar_cli STATIC
   cli/planner_options.cpp
   cli/input.cpp
   cli/report.cpp
+  cli/record_convert.cpp
   cli/picture.cpp
   cli/plan_command.cpp
   cli/scen_command.cpp

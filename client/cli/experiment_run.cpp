@@ -17,6 +17,7 @@
 #include <utility>
 
 #include "cli/commands.hpp"
+#include "cli/record_convert.hpp"
 #include "rstar/records/records.hpp"
 
 namespace rstar::cli {
@@ -71,23 +72,7 @@ records::RunRecord to_record(const ExperimentPlan& plan, const PlannedRun& run,
 
   rec.set_status(std::string(core::to_string(outcome.status)));
   rec.set_message(outcome.message);
-  const core::Telemetry& t = outcome.telemetry;
-  records::Telemetry& rt = *rec.mutable_telemetry();
-  rt.set_cells(t.cells);
-  rt.set_expansions(t.expansions);
-  rt.set_local_searches(t.local_searches);
-  rt.set_avoid_labels(t.avoid_labels);
-  rt.set_local_expansions(t.local_expansions);
-  rt.set_local_peak_cells(t.local_peak_cells);
-  rt.set_time_us(t.time_us);
-  rt.set_cost(t.cost);
-  rt.set_length(t.length);
-  rt.set_weight(t.weight);
-  rt.set_k(t.rstar.k);
-  rt.set_delta(core::CostModel::paper().to_units(t.rstar.delta));
-  rt.set_radius_cells(t.rstar.radius_cells);
-  rt.set_m(t.rstar.m);
-  rt.set_seed(t.seed);
+  fill_telemetry(*rec.mutable_telemetry(), outcome.telemetry, core::CostModel::paper());
 
   records::ExperimentRun& e = *rec.mutable_experiment();
   e.set_key(run.key());

@@ -12,6 +12,7 @@
 
 #include "cli/commands.hpp"
 #include "cli/planner_options.hpp"
+#include "cli/record_convert.hpp"
 #include "cli/run_cli.hpp"
 #include "rstar/core/cost_model.hpp"
 #include "rstar/records/records.hpp"
@@ -144,23 +145,7 @@ records::RunRecord to_record(const LoadSample& s) {
 
   rec.set_status(std::string(client::to_string(s.status)));
   rec.set_message(s.message);
-  const core::Telemetry& t = s.telemetry;
-  records::Telemetry& rt = *rec.mutable_telemetry();
-  rt.set_cells(t.cells);
-  rt.set_expansions(t.expansions);
-  rt.set_local_searches(t.local_searches);
-  rt.set_avoid_labels(t.avoid_labels);
-  rt.set_local_expansions(t.local_expansions);
-  rt.set_local_peak_cells(t.local_peak_cells);
-  rt.set_time_us(t.time_us);
-  rt.set_cost(t.cost);
-  rt.set_length(t.length);
-  rt.set_weight(t.weight);
-  rt.set_k(t.rstar.k);
-  rt.set_delta(q.costs.to_units(t.rstar.delta));
-  rt.set_radius_cells(t.rstar.radius_cells);
-  rt.set_m(t.rstar.m);
-  rt.set_seed(t.seed);
+  fill_telemetry(*rec.mutable_telemetry(), s.telemetry, q.costs);
 
   rec.set_queue_wait_us(s.queue_wait_us);
   rec.set_end_to_end_us(s.end_to_end_us());
