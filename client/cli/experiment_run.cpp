@@ -98,24 +98,8 @@ RunOutcome from_record(const records::RunRecord& rec, std::uint32_t plan_index) 
   }
   o.status = *status;
   o.message = rec.message();
-  const records::Telemetry& rt = rec.telemetry();
-  core::Telemetry& t = o.telemetry;
-  t.cells = rt.cells();
-  t.expansions = rt.expansions();
-  t.local_searches = rt.local_searches();
-  t.avoid_labels = rt.avoid_labels();
-  t.local_expansions = rt.local_expansions();
-  t.local_peak_cells = rt.local_peak_cells();
-  t.time_us = rt.time_us();
-  t.cost = rt.cost();
-  t.length = rt.length();
-  t.weight = rt.weight();
-  t.rstar.k = rt.k();
-  t.rstar.delta = static_cast<core::Cost>(std::llround(rt.delta()));
-  t.rstar.radius_cells = rt.radius_cells();
-  t.rstar.m = rt.m();
-  t.rstar.weight = rt.weight();
-  t.seed = rt.seed();
+  o.telemetry = read_telemetry(rec.telemetry(), core::CostModel::paper());
+  o.telemetry.rstar.weight = o.telemetry.weight;
   o.path_valid = rec.experiment().path_valid();
   o.cpu_us = rec.experiment().worker_cpu_us();
   return o;

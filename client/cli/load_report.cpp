@@ -193,24 +193,7 @@ LoadSample from_record(const records::RunRecord& rec, std::size_t index) {
   s.status = *status;
   s.message = rec.message();
   s.server_id = rec.server_id();
-  const records::Telemetry& rt = rec.telemetry();
-  core::Telemetry& t = s.telemetry;
-  t.cells = rt.cells();
-  t.expansions = rt.expansions();
-  t.local_searches = rt.local_searches();
-  t.avoid_labels = rt.avoid_labels();
-  t.local_expansions = rt.local_expansions();
-  t.local_peak_cells = rt.local_peak_cells();
-  t.time_us = rt.time_us();
-  t.cost = rt.cost();
-  t.length = rt.length();
-  t.weight = rt.weight();
-  t.rstar.k = rt.k();
-  t.rstar.delta =
-      static_cast<core::Cost>(std::llround(rt.delta() * static_cast<double>(q.costs.scale)));
-  t.rstar.radius_cells = rt.radius_cells();
-  t.rstar.m = rt.m();
-  t.seed = rt.seed();
+  s.telemetry = read_telemetry(rec.telemetry(), q.costs);
   s.queue_wait_us = rec.queue_wait_us();
   const records::LoadRequest& l = rec.load();
   s.sequence = l.sequence();

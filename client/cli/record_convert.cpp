@@ -1,5 +1,7 @@
 #include "cli/record_convert.hpp"
 
+#include <cmath>
+
 #include "rstar/records/records.hpp"
 
 namespace rstar::cli {
@@ -21,6 +23,27 @@ void fill_telemetry(records::Telemetry& out, const core::Telemetry& t,
   out.set_radius_cells(t.rstar.radius_cells);
   out.set_m(t.rstar.m);
   out.set_seed(t.seed);
+}
+
+core::Telemetry read_telemetry(const records::Telemetry& in, const core::CostModel& costs) {
+  core::Telemetry t;
+  t.cells = in.cells();
+  t.expansions = in.expansions();
+  t.local_searches = in.local_searches();
+  t.avoid_labels = in.avoid_labels();
+  t.local_expansions = in.local_expansions();
+  t.local_peak_cells = in.local_peak_cells();
+  t.time_us = in.time_us();
+  t.cost = in.cost();
+  t.length = in.length();
+  t.weight = in.weight();
+  t.rstar.k = in.k();
+  t.rstar.delta =
+      static_cast<core::Cost>(std::llround(in.delta() * static_cast<double>(costs.scale)));
+  t.rstar.radius_cells = in.radius_cells();
+  t.rstar.m = in.m();
+  t.seed = in.seed();
+  return t;
 }
 
 }  // namespace rstar::cli

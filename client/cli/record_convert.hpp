@@ -16,4 +16,7 @@ namespace rstar::cli {
 void fill_telemetry(records::Telemetry& out, const core::Telemetry& t,
                     const core::CostModel& costs);
 
+/// The reverse of fill_telemetry (Δ back from the cost units of `costs`).
+core::Telemetry read_telemetry(const records::Telemetry& in, const core::CostModel& costs);
+
 }  // namespace rstar::cli
