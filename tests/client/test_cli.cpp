@@ -19,6 +19,7 @@
 #include "cli/planner_options.hpp"
 #include "cli/report.hpp"
 #include "cli/run_cli.hpp"
+#include "cli_run.hpp"
 #include "rstar/core/map_io.hpp"
 #include "rstar/core/testbed.hpp"
 #include "test_support.hpp"
@@ -29,21 +30,8 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-struct CliRun {
-  int code = -1;
-  std::string out;
-  std::string err;
-};
-
-CliRun run(const std::vector<std::string>& args) {
-  std::ostringstream out;
-  std::ostringstream err;
-  CliRun r;
-  r.code = run_cli(args, out, err);
-  r.out = out.str();
-  r.err = err.str();
-  return r;
-}
+using test::CliRun;
+using test::run;
 
 std::vector<std::string> lines_of(const std::string& text) {
   std::vector<std::string> lines;

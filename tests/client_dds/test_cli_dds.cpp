@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "cli/run_cli.hpp"
+#include "cli_run.hpp"
 #include "client_dds_util.hpp"
 #include "rstar/core/map_io.hpp"
 #include "rstar/core/testbed.hpp"
@@ -28,21 +29,8 @@ using nlohmann::json;
 
 constexpr std::uint32_t kDomain = 200;  // test_cli_dds uses 200..215
 
-struct CliRun {
-  int code = -1;
-  std::string out;
-  std::string err;
-};
-
-CliRun run(const std::vector<std::string>& args) {
-  std::ostringstream out;
-  std::ostringstream err;
-  CliRun r;
-  r.code = run_cli(args, out, err);
-  r.out = out.str();
-  r.err = err.str();
-  return r;
-}
+using test::CliRun;
+using test::run;
 
 std::vector<std::string> with(std::vector<std::string> args, const std::vector<std::string>& more) {
   args.insert(args.end(), more.begin(), more.end());

@@ -31,6 +31,7 @@
 #include "cli/experiment_plots.hpp"
 #include "cli/experiment_report.hpp"
 #include "cli/run_cli.hpp"
+#include "cli_run.hpp"
 #include "rstar/records/records.hpp"
 #include "test_support.hpp"
 
@@ -79,21 +80,8 @@ std::string csv_without_times(const std::string& csv) {
   return out;
 }
 
-struct CliRun {
-  int code = -1;
-  std::string out;
-  std::string err;
-};
-
-CliRun run(std::vector<std::string> args) {
-  std::ostringstream out;
-  std::ostringstream err;
-  CliRun r;
-  r.code = run_cli(args, out, err);
-  r.out = out.str();
-  r.err = err.str();
-  return r;
-}
+using test::CliRun;
+using test::run;
 
 /// Runs the command in-process with hooks (run_cli has none).
 CliRun run_with_hooks(const ExperimentCommand& command, const ExperimentHooks& hooks) {

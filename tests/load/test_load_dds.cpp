@@ -23,6 +23,7 @@
 #include "cli/load_engine.hpp"
 #include "cli/load_report.hpp"
 #include "cli/run_cli.hpp"
+#include "cli_run.hpp"
 #include "rstar/core/map_io.hpp"
 #include "rstar/core/testbed.hpp"
 #include "rstar/wire/dds.hpp"
@@ -39,21 +40,8 @@ using nlohmann::json;
 
 constexpr std::uint32_t kFirstDomain = 220;  // the load tests use 220..226
 
-struct CliRun {
-  int code = -1;
-  std::string out;
-  std::string err;
-};
-
-CliRun run(const std::vector<std::string>& args) {
-  std::ostringstream out;
-  std::ostringstream err;
-  CliRun r;
-  r.code = run_cli(args, out, err);
-  r.out = out.str();
-  r.err = err.str();
-  return r;
-}
+using test::CliRun;
+using test::run;
 
 class LoadDds : public ::testing::Test {
  protected:

@@ -14,6 +14,7 @@
 
 #include "cli/load_report.hpp"
 #include "cli/run_cli.hpp"
+#include "cli_run.hpp"
 #include "rstar/core/rng.hpp"
 #include "rstar/records/records.hpp"
 
@@ -23,21 +24,8 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-struct CliRun {
-  int code = -1;
-  std::string out;
-  std::string err;
-};
-
-CliRun run(const std::vector<std::string>& args) {
-  std::ostringstream out;
-  std::ostringstream err;
-  CliRun r;
-  r.code = run_cli(args, out, err);
-  r.out = out.str();
-  r.err = err.str();
-  return r;
-}
+using test::CliRun;
+using test::run;
 
 LoadSettings settings() {
   LoadSettings s;
