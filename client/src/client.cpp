@@ -504,6 +504,9 @@ void Client::withdraw_map(const std::string& id) {
   wire::MapMsg key;
   key.map_id = id;
   impl_->maps.dispose(key);
+  // Disposed but registered, the instance would still take one of the topic's 64 instances in
+  // this writer and in every server's reader: after 64 maps no new one would arrive.
+  impl_->maps.unregister(key);
 }
 
 bool Client::wait_for_server(std::chrono::milliseconds timeout) {

@@ -148,6 +148,17 @@ void WriterOf<Msg>::dispose(const Msg& key) {
 }
 
 template <class Msg>
+void WriterOf<Msg>::unregister(const Msg& key) {
+  if constexpr (!WireOf<Msg>::kKeyed) {
+    throw std::logic_error(std::string("unregister on the keyless topic ") + WireOf<Msg>::kTopic);
+  } else {
+    typename Impl::C sample{};
+    impl_->fill(key, sample);
+    impl_->writer.unregister(sample);
+  }
+}
+
+template <class Msg>
 Guid WriterOf<Msg>::guid() const {
   return impl_->guid;
 }

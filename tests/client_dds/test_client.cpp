@@ -185,6 +185,34 @@ TEST(Client, AServerStartedAfterTheMapWasPublishedPlansOnIt) {
   EXPECT_EQ(client.plan(r, kWait).status, Status::unknown_map);
 }
 
+// The map topic holds 64 instances (wire::qos::map()). A withdrawn map must give its place back in
+// the client's writer and the server's reader, or a client that publishes maps in turn (the
+// experiment's --remote) could never publish its 65th. Domain 227 (the experiment's remote tests'),
+// a partition of its own.
+TEST(Client, WithdrawnMapsGiveTheirPlaceBackSoAClientCanPublishMoreThan64InTurn) {
+  constexpr std::uint32_t kMapsDomain = 227;
+  const std::string partition = unique_partition();
+  const auto server = start_server(server_options(kMapsDomain, partition));
+  Client client(client_options(kMapsDomain, partition));
+  ASSERT_TRUE(client.wait_for_server(kWait));
+  const core::TestbedTask task = testbed(33, 5);
+  core::Engine engine;
+  Request r;
+  r.query = query_for(task, core::Algorithm::astar, core::RStarVariant::tail_safe, 1);
+  const std::vector<core::Cell> expected = engine.plan(task.grid, r.query).path;
+  for (int i = 0; i < 80; ++i) {
+    SCOPED_TRACE("map " + std::to_string(i));
+    const std::string id = "turn-" + std::to_string(i);
+    client.publish_map(id, 1, task.grid);
+    r.grid = MapRef{id, 1};
+    const Result result = test::plan_when_map_arrived(client, r);
+    ASSERT_EQ(result.status, Status::ok) << to_string(result.status) << ": " << result.message;
+    EXPECT_EQ(result.path, expected);
+    client.withdraw_map(id);
+    ASSERT_TRUE(eventually([&] { return server->counters().maps == 0; }));
+  }
+}
+
 TEST(Client, EightClientsWithFiftyRequestsEachGetExactlyTheirOwnReplies) {
   constexpr int kClients = 8;
   constexpr int kRequests = 50;

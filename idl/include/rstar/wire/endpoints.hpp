@@ -100,6 +100,9 @@ class WriterOf {
   void write(const Msg& msg);
   /// Map and ServerStatus: the instance with msg's key is gone (readers see alive == false).
   void dispose(const Msg& key);
+  /// Map and ServerStatus: this writer forgets the instance with msg's key (call after dispose),
+  /// so that it stops counting against the topic's instance limits (64 maps) on either side.
+  void unregister(const Msg& key);
   /// This writer's GUID: for the RequestWriter, the client id.
   Guid guid() const;
   /// Readers currently matched.
