@@ -21,6 +21,14 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+/// The longest pause between two sends of a refused request (LoadOptions::retry_refused).
+constexpr auto kMaxRetryPause = std::chrono::milliseconds(100);
+
+/// The service refused the request without planning it, and another send may succeed.
+bool refused(client::Status status) {
+  return status == client::Status::busy || status == client::Status::shutting_down;
+}
+
 std::int64_t micros(Clock::duration d) {
   return std::chrono::duration_cast<std::chrono::microseconds>(d).count();
 }
@@ -53,6 +61,7 @@ class Run {
     return seq;
   }
   void count_warmup() { warmup_.fetch_add(1); }
+  void count_retry() { retried_.fetch_add(1); }
   std::uint32_t next_problem() {
     return static_cast<std::uint32_t>(next_problem_.fetch_add(1) % workload_.problems.size());
   }
@@ -108,6 +117,7 @@ class Run {
   LoadRunInfo info() const {
     LoadRunInfo i;
     i.warmup_requests = warmup_.load();
+    i.retried_requests = retried_.load();
     std::lock_guard lock(observer_mutex_);
     i.measured_requests = finished_;
     i.measured_time = std::chrono::duration_cast<std::chrono::microseconds>(
@@ -129,6 +139,7 @@ class Run {
   const Clock::time_point measure_end_;
   std::atomic<std::uint64_t> measured_{0};
   std::atomic<std::uint64_t> warmup_{0};
+  std::atomic<std::uint64_t> retried_{0};
   std::atomic<std::uint64_t> next_problem_{0};
   std::atomic<bool> failed_{false};
   mutable std::mutex observer_mutex_;
@@ -150,14 +161,24 @@ void closed_loop_slot(Run& run) {
         if (!sequence) break;
       }
       const std::uint32_t problem = run.next_problem();
-      client::Request request = run.request_for(problem);
-      const Clock::time_point sent = Clock::now();
+      const client::Request request = run.request_for(problem);
+      const Clock::time_point first_sent = Clock::now();
+      Clock::time_point sent = first_sent;
       client::Result result = run.service().plan(request, run.options().reply_wait);
+      auto pause = std::chrono::milliseconds(1);
+      while (run.options().retry_refused && refused(result.status) && !run.stopping() &&
+             Clock::now() - first_sent < run.options().reply_wait) {
+        std::this_thread::sleep_for(pause);
+        pause = std::min(pause * 2, kMaxRetryPause);
+        run.count_retry();
+        sent = Clock::now();
+        result = run.service().plan(request, run.options().reply_wait);
+      }
       if (!sequence) {
         run.count_warmup();
         continue;
       }
-      run.finish(*sequence, problem, sent, sent, std::move(result));
+      run.finish(*sequence, problem, first_sent, sent, std::move(result));
     }
   } catch (...) {
     run.fail(std::current_exception());

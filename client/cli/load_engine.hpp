@@ -100,6 +100,11 @@ struct LoadOptions {
   std::chrono::microseconds warmup{0};
   /// Each request's deadline: no reply by then is Status::lost.
   std::chrono::milliseconds reply_wait{70'000};
+  /// Closed loop: a request refused with busy or shutting_down is sent again (after a short,
+  /// growing pause) instead of being handed to the observer, until it is planned, the run stops,
+  /// or its first send is `reply_wait` old. For drivers that need every problem's answer (the
+  /// experiment); a load test wants to see refusals.
+  bool retry_refused = false;
   PlannerOptions planner;
 };
 
@@ -138,6 +143,8 @@ struct LoadRunInfo {
   std::uint64_t measured_requests = 0;
   /// From the start of measurement to the last completion.
   std::chrono::microseconds measured_time{0};
+  /// Sends repeated after a refusal (LoadOptions::retry_refused).
+  std::uint64_t retried_requests = 0;
 };
 
 /// Runs the load until `duration` or `requests` (and every request sent has finished), or until

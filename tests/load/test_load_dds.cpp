@@ -411,6 +411,52 @@ TEST_F(LoadDds, TheEngineAsALibraryWithAQueryPerProblem) {
   }
 }
 
+TEST_F(LoadDds, WithRetryRefusedABusyServerStillPlansEveryRequestOnce) {
+  // One worker and a queue of one against eight requests in flight: most sends are answered
+  // busy at once. With retry_refused the engine sends them again until they are planned, so the
+  // observer sees a planning outcome for every problem, exactly once. Domain 227 (the
+  // experiment's remote tests'), a partition of its own.
+  const std::uint32_t domain = 227;
+  const std::string partition = unique_partition();
+  server::ServerOptions so = server_options(domain, partition, 1);
+  so.queue_capacity = 1;
+  const auto server = start_server(so);
+  client::Client service(client::test::client_options(domain, partition));
+  ASSERT_TRUE(service.wait_for_server(client::test::kPatience));
+
+  core::TestbedOptions o;
+  o.size = 201;
+  Workload workload = testbed_workload(core::TestbedType::rect, 1, 4, o);
+  const std::vector<LoadProblem> base = workload.problems;
+  workload.problems.clear();
+  for (std::uint32_t i = 0; i < 200; ++i) {
+    LoadProblem p = base[i % base.size()];
+    core::Query q;
+    q.start = p.start;
+    q.goal = p.goal;
+    q.algorithm = core::Algorithm::astar;
+    p.query = q;
+    workload.problems.push_back(p);
+  }
+  prepare_grids(service, workload, /*map_ref=*/true, PlannerOptions{}, std::chrono::seconds(30));
+  LoadOptions options;
+  options.concurrency = 8;
+  options.requests = workload.problems.size();
+  options.retry_refused = true;
+  std::vector<int> per_problem(workload.problems.size(), 0);
+  std::size_t not_planned = 0;
+  const LoadRunInfo info = run_load(service, workload, options, [&](const LoadSample& s) {
+    ++per_problem.at(s.problem);
+    if (!client::to_core(s.status) || !s.path_valid) ++not_planned;
+  });
+  EXPECT_EQ(info.measured_requests, workload.problems.size());
+  EXPECT_EQ(not_planned, 0u);
+  EXPECT_EQ(per_problem, std::vector<int>(workload.problems.size(), 1));
+  // Eight requests in flight against room for two cannot all have been taken at once.
+  EXPECT_GT(info.retried_requests, 0u);
+  EXPECT_GT(server->counters().busy, 0u);
+}
+
 TEST_F(LoadDds, RequestsWithoutAReplyAreLostLoudly) {
   // A "server" that takes requests and never answers: a request reader and a reply writer on the
   // service's topics, so the client matches it and sends.
