@@ -35,6 +35,7 @@ add_library(rstar_cli STATIC
   cli/service.cpp
   cli/experiment_plan.cpp
   cli/experiment_run.cpp
+  cli/experiment_remote.cpp
   cli/experiment_report.cpp
   cli/experiment_plots.cpp
   cli/experiment_fit.cpp

@@ -15,9 +15,11 @@
 
 #include "cli/experiment_fit.hpp"
 #include "cli/experiment_plots.hpp"
+#include "cli/experiment_remote.hpp"
 #include "cli/experiment_report.hpp"
 #include "cli/experiment_run.hpp"
 #include "cli/run_cli.hpp"
+#include "cli/service.hpp"
 
 #ifndef RSTAR_VERSION
 #define RSTAR_VERSION "unknown"
@@ -55,6 +57,7 @@ std::string join(const std::vector<std::string>& items) {
 std::string command_text(const ExperimentCommand& c, const std::string& out) {
   std::ostringstream s;
   s << "rstar-client experiment --out " << out;
+  if (c.remote) s << " --remote";
   if (c.quick) s << " --quick";
   if (!c.series.empty()) s << " --series " << join(c.series);
   if (!c.types.empty()) s << " --types " << join(c.types);
@@ -116,6 +119,7 @@ void append_session(const fs::path& file, const RunSession& s) {
   j["wall_seconds"] = s.wall_seconds;
   j["runs"] = s.runs;
   j["workers"] = s.workers;
+  if (!s.remote.empty()) j["remote"] = s.remote;
   j["load"] = {{"at_start", s.load.at_start},
                {"at_end", s.load.at_end},
                {"mean", s.load.mean},
@@ -138,6 +142,7 @@ std::vector<RunSession> read_sessions(const fs::path& file) {
     s.wall_seconds = j.value("wall_seconds", 0.0);
     s.runs = j.value("runs", std::size_t{0});
     s.workers = j.value("workers", std::size_t{0});
+    s.remote = j.value("remote", "");
     if (j.contains("load") && j["load"].is_object()) {
       const nlohmann::json& l = j["load"];
       s.load.at_start = l.value("at_start", 0.0);
@@ -164,9 +169,26 @@ CLI::App* add_experiment_command(CLI::App& app, ExperimentCommand& command) {
       "experiment",
       "Reproduce the seed paper's parameter study of R* (Yakovlev, Baskin & Hramoin 2014) and "
       "write records, CSV, a Markdown report and plots");
-  e->add_flag("--local", command.local, "Run on this machine's worker pool (the default)");
+  CLI::Option* local =
+      e->add_flag("--local", command.local, "Run on this machine's worker pool (the default)");
   e->add_flag("--remote", command.remote,
-              "Run through running rstar servers (needs the DDS path; not in this build)");
+              "Run through the rstar servers on --domain / --partition instead: grids published "
+              "by reference a batch at a time, --in-flight requests outstanding; the records "
+              "name the server of each run")
+      ->excludes(local);
+  add_connection_options(*e, command.connection, /*planning=*/false);
+  e->add_option("--server-wait-ms", command.connection.server_wait_ms,
+                "--remote: how long to wait for a server, and for it to hold each published "
+                "grid, before giving up (exit code 3)")
+      ->check(CLI::Range(std::int64_t{0}, std::int64_t{3'600'000}))
+      ->capture_default_str()
+      ->group("Service");
+  e->add_option("--in-flight", command.in_flight,
+                "--remote: requests outstanding at once; 0 = twice the servers' workers (from "
+                "their status)")
+      ->check(CLI::Range(std::size_t{0}, std::size_t{4096}))
+      ->capture_default_str()
+      ->group("Service");
   e->add_option("--out,-o", command.out,
                 "Folder for records.pb, runs.csv, report.md, plots/ and paths/")
       ->required();
@@ -209,10 +231,13 @@ CLI::App* add_experiment_command(CLI::App& app, ExperimentCommand& command) {
       ->check(CLI::IsMember({"paper", "tuned"}))
       ->capture_default_str();
   e->add_option("--run-timeout-ms", command.run_timeout_ms,
-                "Deadline of each run; a run that hits it is recorded as timeout")
+                "Deadline of each run; a run that hits it is recorded as timeout (--remote: the "
+                "request's planning timeout, counted by the server from arrival, its queue wait "
+                "included, and cut to its --max-timeout-ms)")
       ->check(CLI::Range(std::int64_t{1}, std::int64_t{3'600'000}))
       ->capture_default_str();
-  e->add_option("--jobs,-j", command.jobs, "Workers; 0 = one per usable core")
+  e->add_option("--jobs,-j", command.jobs,
+                "Workers of the local pool; 0 = one per usable core (--remote: see --in-flight)")
       ->check(CLI::Range(std::size_t{0}, std::size_t{256}))
       ->capture_default_str();
   e->add_option("--maps", command.maps,
@@ -245,6 +270,13 @@ CLI::App* add_experiment_command(CLI::App& app, ExperimentCommand& command) {
       "  rstar-client experiment --out exp --resume        # after an interruption\n"
       "  rstar-client experiment --out exp-k --series k --types rect --grids 10-19 --seeds 5\n"
       "  rstar-client experiment --out fit --series fit    # fit a, b, c, d, w of the bindings\n"
+      "  rstar-client experiment --out exp --quick --remote --domain 7   # through rstar-server\n"
+      "\n"
+      "--remote plans every run through the rstar servers of --domain / --partition (the load\n"
+      "command's machinery): each grid is published once by reference, a batch of 32 at a time\n"
+      "and withdrawn when its runs are done; busy answers are retried. Same seed, same records as\n"
+      "a local run, but for times, the server id and worker CPU (not measured remotely). A\n"
+      "server lost mid-run ends the command with exit code 3; --resume continues.\n"
       "\n"
       "--series fit: R* tail_safe with every combination of Delta = dist/a, K = max(b, Delta/c),\n"
       "m = Delta/d and w on training grids (dist 1000..8000), scored by the deterministic\n"
@@ -253,8 +285,9 @@ CLI::App* add_experiment_command(CLI::App& app, ExperimentCommand& command) {
       "--quick, --jobs, --maps, --seed, --quiet and --no-plots apply; the other options do not.\n"
       "\n"
       "Exit codes: 0 done, 1 interrupted (rerun with --resume), 2 bad command line or records\n"
-      "of another design, 3 --remote or gnuplot not available (all else written), 4 an invalid\n"
-      "path or an internal error.");
+      "of another design, 3 --remote without a server (or one lost mid-run), or gnuplot not\n"
+      "available (all else written), 4 an invalid path or an internal error, 5 --remote and a\n"
+      "server answered without planning.");
   return e;
 }
 
@@ -327,11 +360,6 @@ int run_experiment(const ExperimentCommand& command, Context& context,
     fit.no_plots = command.no_plots;
     return run_fit(fit, context);
   }
-  if (command.remote) {
-    context.err << "error: --remote needs the DDS path, which this build does not have yet; run "
-                   "on the local worker pool (the default)\n";
-    return kExitUnavailable;
-  }
   const ExperimentDesign design = design_of(command);
   ExperimentPlan plan;
   try {
@@ -362,6 +390,19 @@ int run_experiment(const ExperimentCommand& command, Context& context,
   exec.before_run = hooks.before_run;
   exec.stop = hooks.stop;
 
+  std::unique_ptr<RemoteBackend> remote;
+  if (command.remote) {
+    std::unique_ptr<client::Client> service = connect(command.connection, context.err);
+    if (!service) return kExitUnavailable;
+    RemoteOptions options;
+    options.connection = command.connection;
+    options.in_flight = command.in_flight;
+    options.city_maps = command.maps;
+    remote = std::make_unique<RemoteBackend>(std::move(service), options);
+    exec.backend = remote.get();
+    context.log.info("experiment: remote, {}", remote->description());
+  }
+
   // A new experiment (no records to resume) starts a new list of sessions.
   if (!fs::exists(exec.records_file)) fs::remove(out / kSessionsFile, ec);
   const std::string started_at = local_time_text();
@@ -371,6 +412,16 @@ int run_experiment(const ExperimentCommand& command, Context& context,
   ExecutionResult done;
   try {
     done = execute_plan(plan, exec, context.err);
+  } catch (const RemoteFailure& e) {
+    std::size_t have = 0;
+    if (const auto outcomes = read_outcomes(exec.records_file, plan); !outcomes.empty()) {
+      for (const auto& o : outcomes)
+        have += o.has_value() ? 1 : 0;
+    }
+    context.err << "error: --remote: " << e.what() << "\nexperiment stopped: " << have << " of "
+                << plan.runs.size() << " runs recorded in " << exec.records_file.string()
+                << "; continue with --resume once a server is back\n";
+    return e.exit_code();
   } catch (const std::runtime_error& e) {
     if (dynamic_cast<const InputError*>(&e) != nullptr) throw;
     throw InputError(e.what());
@@ -386,6 +437,7 @@ int run_experiment(const ExperimentCommand& command, Context& context,
     ses.runs = done.run_now;
     ses.workers = done.workers;
     ses.load = done.load;
+    if (remote) ses.remote = remote->description();
     append_session(out / kSessionsFile, ses);
   }
   if (done.interrupted) {
@@ -433,11 +485,17 @@ int run_experiment(const ExperimentCommand& command, Context& context,
 
   const std::size_t workers = done.workers == 0 ? exec.workers : done.workers;
   context.out << "experiment: " << plan.runs.size() << " runs (" << done.from_records
-              << " from records, " << done.run_now << " run now on " << workers
-              << (workers == 1 ? " worker" : " workers") << ") in " << std::fixed
-              << std::setprecision(1) << done.wall_seconds << " s; " << aggregates.timeouts
-              << " timeouts, " << aggregates.not_ok - aggregates.timeouts << " other failures, "
-              << aggregates.invalid << " invalid paths\n"
+              << " from records, " << done.run_now << " run now "
+              << (remote
+                      ? "through " + remote->description()
+                      : "on " + std::to_string(workers) + (workers == 1 ? " worker" : " workers"))
+              << ") in " << std::fixed << std::setprecision(1) << done.wall_seconds << " s; "
+              << aggregates.timeouts << " timeouts, " << aggregates.not_ok - aggregates.timeouts
+              << " other failures, " << aggregates.invalid << " invalid paths"
+              << (remote && remote->retried() > 0
+                      ? "; " + std::to_string(remote->retried()) + " busy answers retried"
+                      : std::string())
+              << "\n"
               << "wrote " << (out / kRecordsFile).string() << ", " << (out / kCsvFile).string()
               << ", " << (out / kReportFile).string() << ", " << plots.string() << "/, "
               << (out / kPathsDir).string() << "/\n";

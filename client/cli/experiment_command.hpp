@@ -19,7 +19,11 @@ namespace rstar::cli {
 
 struct ExperimentCommand {
   bool local = false;  ///< the default; accepted for symmetry with the other commands
+  /// Plan through the rstar servers on `connection` (experiment_remote.hpp).
   bool remote = false;
+  ConnectionOptions connection;
+  /// --remote: requests in flight; 0 = 2 × the servers' workers.
+  std::size_t in_flight = 0;
   std::string out;
   bool quick = false;
   std::vector<std::string> series;
@@ -60,8 +64,9 @@ CLI::App* add_experiment_command(CLI::App& app, ExperimentCommand& command);
 ExperimentDesign design_of(const ExperimentCommand& command);
 
 /// Exit codes: 0 done; 1 interrupted (rerun with --resume); 2 bad options or records of another
-/// design; 3 --remote (not built yet) or gnuplot missing (everything else is written); 4 an
-/// invalid path or an internal error.
+/// design; 3 --remote with no server (or one lost mid-run: rerun with --resume), or gnuplot
+/// missing (everything else is written); 4 an invalid path or an internal error; 5 --remote and
+/// a server answered without planning (too large a grid, ...).
 int run_experiment(const ExperimentCommand& command, Context& context,
                    const ExperimentHooks& hooks = {});
 

@@ -16,6 +16,8 @@ namespace {
 constexpr std::array<core::RStarVariant, 2> kVariantOrder = {core::RStarVariant::paper,
                                                              core::RStarVariant::tail_safe};
 constexpr const char* kMasked = "~";
+/// Worker CPU of runs planned by a server (--remote): the client cannot see the server's threads.
+constexpr const char* kCpuNotMeasured = "not measured (remote)";
 /// Our spread "agrees" with the paper's when it lies within this factor of the paper's range.
 constexpr double kAgreementFactor = 1.5;
 
@@ -343,9 +345,10 @@ Aggregates aggregate(const ExperimentPlan& plan,
     std::optional<core::RStarVariant> variant;
     if (run.algorithm == core::Algorithm::rstar) variant = run.variant;
     const double time_s = static_cast<double>(o->telemetry.time_us) * 1e-6;
+    ++(o->cpu_measured ? a.cpu_measured : a.cpu_unmeasured);
     if (variant) {
       a.rstar_time_s[*variant] += time_s;
-      a.rstar_cpu_s[*variant] += static_cast<double>(o->cpu_us) * 1e-6;
+      if (o->cpu_measured) a.rstar_cpu_s[*variant] += static_cast<double>(o->cpu_us) * 1e-6;
     } else {
       a.reference_time_s += time_s;
     }
@@ -353,7 +356,7 @@ Aggregates aggregate(const ExperimentPlan& plan,
     if (o->status == core::Status::timeout) {
       ++a.timeouts;
       a.timeout_keys.push_back(run.key());
-      a.timeout_cpu_s.push_back(static_cast<double>(o->cpu_us) * 1e-6);
+      if (o->cpu_measured) a.timeout_cpu_s.push_back(static_cast<double>(o->cpu_us) * 1e-6);
       if (grid != last_timeout_grid) {
         ++a.timeout_grids;
         last_timeout_grid = grid;
@@ -374,7 +377,7 @@ Aggregates aggregate(const ExperimentPlan& plan,
       if (!o->path_valid) ++g.invalid;
       g.cells.push_back(static_cast<double>(o->telemetry.cells));
       g.time_ms.push_back(static_cast<double>(o->telemetry.time_us) * 1e-3);
-      g.cpu_ms.push_back(static_cast<double>(o->cpu_us) * 1e-3);
+      if (o->cpu_measured) g.cpu_ms.push_back(static_cast<double>(o->cpu_us) * 1e-3);
       g.length.push_back(o->telemetry.length);
       if (astar[grid] && *astar[grid] > 0) g.ratio.push_back(o->telemetry.length / *astar[grid]);
     };
@@ -419,7 +422,8 @@ void write_experiment_csv(std::ostream& out, const ExperimentPlan& plan,
         << format_number(run.params.delta) << ',' << run.params.m << ','
         << core::to_string(o->status) << ',' << t.cells << ',' << t.expansions << ','
         << t.local_searches << ',' << t.avoid_labels << ',' << t.local_expansions << ','
-        << t.local_peak_cells << ',' << t.time_us << ',' << o->cpu_us << ','
+        << t.local_peak_cells << ',' << t.time_us << ','
+        << (o->cpu_measured ? std::to_string(o->cpu_us) : std::string()) << ','
         << format_number(t.cost) << ',' << format_number(t.length) << ','
         << (ok && astar[grid] && *astar[grid] > 0 ? format_number(t.length / *astar[grid]) : "")
         << ',' << format_number(t.weight) << ',' << t.rstar.k << ','
@@ -549,15 +553,35 @@ std::string experiment_report(const ExperimentPlan& plan,
        "length / A*'s length on the same grid.\n";
   std::size_t workers = 0;
   double wall = 0;
+  std::vector<std::string> remotes;
+  bool local_sessions = session.sessions.empty();
   for (const RunSession& ses : session.sessions) {
     workers = std::max(workers, ses.workers);
     wall += ses.wall_seconds;
+    if (ses.remote.empty()) {
+      local_sessions = true;
+    } else if (std::find(remotes.begin(), remotes.end(), ses.remote) == remotes.end()) {
+      remotes.push_back(ses.remote);
+    }
   }
-  r << "- Runs ran on a pool of " << timed(std::to_string(workers))
-    << (workers == 1 ? " worker" : " workers") << " on " << session.cores << " usable "
-    << (session.cores == 1 ? "core" : "cores")
-    << ", each worker with its own `core::Engine`: the times are per-run planning times, not "
-       "throughput. Spread is the standard deviation over grids (and seeds).\n";
+  if (local_sessions || a.cpu_measured > 0) {
+    r << "- " << (remotes.empty() ? "Runs" : "Local runs") << " ran on a pool of "
+      << timed(std::to_string(workers)) << (workers == 1 ? " worker" : " workers") << " on "
+      << session.cores << " usable " << (session.cores == 1 ? "core" : "cores")
+      << ", each worker with its own `core::Engine`: the times are per-run planning times, not "
+         "throughput. Spread is the standard deviation over grids (and seeds).\n";
+  }
+  if (!remotes.empty() || a.cpu_unmeasured > 0) {
+    r << "- " << (local_sessions || a.cpu_measured > 0 ? "Remote runs" : "Runs")
+      << " ran through rstar servers over DDS (`--remote`";
+    for (const std::string& text : remotes)
+      r << "; " << timed(text);
+    r << "), grids by map reference: the times are the servers' planning times; worker CPU is "
+      << kCpuNotMeasured << " for " << a.cpu_unmeasured << " of "
+      << a.cpu_unmeasured + a.cpu_measured << " runs"
+      << (a.cpu_measured > 0 ? " (the CPU figures below are over the others)" : "")
+      << ". Spread is the standard deviation over grids (and seeds).\n";
+  }
   r << "- Machine: " << (session.cpu.empty() ? std::string("unknown CPU") : session.cpu)
     << ", shared: other engineers' builds and tests ran on it. Wall time "
     << timed(fixed(wall, 0) + " s");
@@ -583,7 +607,10 @@ std::string experiment_report(const ExperimentPlan& plan,
     const auto cpu = a.rstar_cpu_s.find(v);
     r << "R* `" << variant_name(v) << "` "
       << timed(fixed(it == a.rstar_time_s.end() ? 0 : it->second, 1) + " s") << " (worker CPU "
-      << timed(fixed(cpu == a.rstar_cpu_s.end() ? 0 : cpu->second, 1) + " s") << "), ";
+      << (a.cpu_measured == 0
+              ? std::string(kCpuNotMeasured)
+              : timed(fixed(cpu == a.rstar_cpu_s.end() ? 0 : cpu->second, 1) + " s"))
+      << "), ";
   }
   r << "references " << timed(fixed(a.reference_time_s, 1) + " s") << ". Timeouts: " << a.timeouts
     << "; other failures: " << a.not_ok - a.timeouts << "; invalid paths: " << a.invalid << ".\n\n";
@@ -636,6 +663,7 @@ std::string experiment_report(const ExperimentPlan& plan,
                    time_text(g.time_stat.max));
     });
     row("worker CPU ms, mean / median / max", [&](const GroupMetrics& g) {
+      if (g.cpu_ms.empty() && g.ok > 0) return std::string(kCpuNotMeasured);
       return timed(time_text(g.cpu_stat.mean) + " / " + time_text(g.cpu_stat.median) + " / " +
                    time_text(g.cpu_stat.max));
     });
@@ -937,10 +965,16 @@ std::string experiment_report(const ExperimentPlan& plan,
       << a.timeout_keys.size() << " runs, on " << a.timeout_grids
       << (a.timeout_grids == 1 ? " grid" : " grids") << ", hit the "
       << format_number(static_cast<double>(d.run_timeout_ms) / 1000.0)
-      << " s deadline (steady clock). When cut off they had had "
-      << timed(fixed(cpu.mean, 1) + " s") << " of worker CPU time on average (median "
-      << timed(fixed(cpu.median, 1) + " s") << ", max " << timed(fixed(cpu.max, 1) + " s")
-      << "): on a loaded machine the deadline cuts runs that an idle one would finish, so the "
+      << " s deadline (steady clock). ";
+    if (a.timeout_cpu_s.empty()) {
+      r << "Their worker CPU time is " << kCpuNotMeasured
+        << "; a server counts the deadline from a request's arrival, its queue wait included";
+    } else {
+      r << "When cut off they had had " << timed(fixed(cpu.mean, 1) + " s")
+        << " of worker CPU time on average (median " << timed(fixed(cpu.median, 1) + " s")
+        << ", max " << timed(fixed(cpu.max, 1) + " s") << ")";
+    }
+    r << ": on a loaded machine the deadline cuts runs that an idle one would finish, so the "
          "number of timeouts depends on the load as well as on the variant.\n\n";
     r << "| series |";
     for (const core::RStarVariant v : variants)

@@ -44,7 +44,7 @@ struct GroupMetrics {
   std::vector<double> time_ms;
   std::vector<double> length;
   std::vector<double> ratio;   ///< length / A*'s length on the same grid
-  std::vector<double> cpu_ms;  ///< the worker thread's CPU time
+  std::vector<double> cpu_ms;  ///< the worker thread's CPU time, where measured (not remote)
   Stat cells_stat;
   Stat time_stat;
   Stat cpu_stat;
@@ -67,8 +67,11 @@ struct Aggregates {
   std::map<GroupKey, GroupMetrics> groups;
   /// Sum of planning times per variant over the R* runs, and over the references, in seconds.
   std::map<core::RStarVariant, double> rstar_time_s;
-  /// The same as worker CPU time.
+  /// The same as worker CPU time, over the runs where it was measured.
   std::map<core::RStarVariant, double> rstar_cpu_s;
+  /// Recorded runs whose worker CPU was not measured (planned by a server: --remote).
+  std::size_t cpu_unmeasured = 0;
+  std::size_t cpu_measured = 0;
   /// Every R* run of a variant, all series together.
   std::map<core::RStarVariant, GroupMetrics> per_variant;
   double reference_time_s = 0;
@@ -77,7 +80,7 @@ struct Aggregates {
   std::size_t invalid = 0;
   /// The keys of the runs that timed out, in plan order.
   std::vector<std::string> timeout_keys;
-  /// The worker CPU time (s) each timed-out run had used when it was cut off.
+  /// The worker CPU time (s) each timed-out run had used when it was cut off (where measured).
   std::vector<double> timeout_cpu_s;
   /// Grids on which some run timed out.
   std::size_t timeout_grids = 0;
@@ -103,8 +106,11 @@ struct RunSession {
   std::string started_at;  ///< local time, "2025-01-31 14:05 UTC"
   double wall_seconds = 0;
   std::size_t runs = 0;
-  std::size_t workers = 0;
+  std::size_t workers = 0;  ///< the local pool's workers, or the requests in flight (remote)
   LoadSamples load;
+  /// --remote: which servers planned the runs ("1 server (2 workers), 4 requests in flight, ...");
+  /// empty for the local pool.
+  std::string remote;
 };
 
 /// Facts about the sessions that ran the experiment, for the report.

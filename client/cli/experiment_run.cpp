@@ -47,15 +47,15 @@ std::int64_t unix_now_us() {
       .count();
 }
 
-records::RunRecord to_record(const ExperimentPlan& plan, const PlannedRun& run,
-                             const core::TestbedTask& task, const RunOutcome& outcome) {
+records::RunRecord to_record(const ExperimentPlan& plan, const PlannedRun& run, core::Cell start,
+                             core::Cell goal, const RunOutcome& outcome) {
   records::RunRecord rec;
   records::RequestSummary& req = *rec.mutable_request();
   req.set_map_id(run.grid.name());
-  req.set_start_x(task.start.x);
-  req.set_start_y(task.start.y);
-  req.set_goal_x(task.goal.x);
-  req.set_goal_y(task.goal.y);
+  req.set_start_x(start.x);
+  req.set_start_y(start.y);
+  req.set_goal_x(goal.x);
+  req.set_goal_y(goal.y);
   req.set_algorithm(std::string(core::to_string(run.algorithm)));
   if (run.algorithm == core::Algorithm::rstar) {
     req.set_variant(std::string(core::to_string(run.variant)));
@@ -98,7 +98,10 @@ records::RunRecord to_record(const ExperimentPlan& plan, const PlannedRun& run,
   e.set_grid_index(run.grid.index);
   e.set_grid_seed(run.grid.seed());
   e.set_path_valid(outcome.path_valid);
-  e.set_worker_cpu_us(outcome.cpu_us);
+  e.set_worker_cpu_us(outcome.cpu_measured ? outcome.cpu_us : 0);
+  // A server id marks a remote run, whose worker CPU was not measured (from_record).
+  rec.set_server_id(outcome.server_id);
+  if (outcome.queue_wait_us) rec.set_queue_wait_us(*outcome.queue_wait_us);
   rec.set_finished_unix_us(unix_now_us());
   return rec;
 }
@@ -133,6 +136,9 @@ RunOutcome from_record(const records::RunRecord& rec, std::uint32_t plan_index) 
   t.seed = rt.seed();
   o.path_valid = rec.experiment().path_valid();
   o.cpu_us = rec.experiment().worker_cpu_us();
+  o.server_id = rec.server_id();
+  o.cpu_measured = o.server_id.empty();
+  if (rec.has_queue_wait_us()) o.queue_wait_us = rec.queue_wait_us();
   return o;
 }
 
@@ -274,11 +280,6 @@ class Progress {
   LoadSamples load_;
 };
 
-struct WorkUnit {
-  std::size_t grid = 0;  ///< position in plan.grids
-  std::vector<std::uint32_t> runs;
-};
-
 }  // namespace
 
 WorkerPlannerFactory local_planners() {
@@ -391,7 +392,10 @@ ExecutionResult execute_plan(const ExperimentPlan& plan, const ExecutionOptions&
     }
   }
 
-  const std::size_t workers = std::max<std::size_t>(1, std::min(options.workers, units.size()));
+  const std::size_t workers =
+      options.backend != nullptr
+          ? options.backend->parallelism()
+          : std::max<std::size_t>(1, std::min(options.workers, units.size()));
   result.workers = units.empty() ? 0 : workers;
   std::mutex mu;
   Progress progress(err, options.progress, options.line_interval_s, plan.runs.size(),
@@ -447,7 +451,7 @@ ExecutionResult execute_plan(const ExperimentPlan& plan, const ExecutionOptions&
               answer.status == core::Status::ok &&
               core::check_path(task.grid, answer.path, task.start, task.goal, query.diagonal)
                   .empty();
-          const records::RunRecord record = to_record(plan, run, task, outcome);
+          const records::RunRecord record = to_record(plan, run, task.start, task.goal, outcome);
           const std::lock_guard lock(mu);
           writer->write(record);
           if (outcome.status == core::Status::timeout) ++timeouts;
@@ -462,7 +466,27 @@ ExecutionResult execute_plan(const ExperimentPlan& plan, const ExecutionOptions&
       failed.request_stop();
     }
   };
-  {
+  // A backend's runs are recorded as the pool's are: one record each, flushed at once.
+  const RunSink record_run = [&](RunOutcome&& outcome, core::Cell start, core::Cell goal) {
+    const PlannedRun& run = plan.runs.at(outcome.plan_index);
+    const records::RunRecord record = to_record(plan, run, start, goal, outcome);
+    const std::lock_guard lock(mu);
+    if (result.outcomes[run.index]) return;  // a run is recorded once
+    writer->write(record);
+    if (outcome.status == core::Status::timeout) ++timeouts;
+    result.outcomes[run.index] = std::move(outcome);
+    ++result.run_now;
+    progress.tick(result.run_now, timeouts);
+  };
+  if (options.backend != nullptr) {
+    if (!units.empty()) {
+      try {
+        options.backend->run(plan, units, record_run, options.stop);
+      } catch (...) {
+        first_error = std::current_exception();
+      }
+    }
+  } else {
     std::vector<std::jthread> pool;
     pool.reserve(workers);
     for (std::size_t i = 0; i < workers && !units.empty(); ++i)

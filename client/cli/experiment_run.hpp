@@ -31,8 +31,14 @@ struct RunOutcome {
   /// The path passed core::check_path (false when there is no path).
   bool path_valid = false;
   /// CPU time of the worker thread around the plan call: telemetry.time_us minus the time the
-  /// thread was descheduled (this machine is shared), plus validation.
+  /// thread was descheduled (this machine is shared), plus validation. Not measured for a run
+  /// planned by a server (cpu_measured false, cpu_us 0).
   std::int64_t cpu_us = 0;
+  bool cpu_measured = true;
+  /// The server that planned the run; empty for a local run.
+  std::string server_id;
+  /// A remote run's wait in the server's queue (its deadline counts it).
+  std::optional<std::int64_t> queue_wait_us;
 };
 
 /// One worker's planner. The local pool gives each worker its own core::Engine; a remote backend
@@ -73,11 +79,39 @@ struct LoadSamples {
 /// The 1-, 5- and 15-minute load averages, or nullopt where /proc/loadavg is missing.
 std::optional<std::array<double, 3>> read_load_average();
 
+/// One grid of the plan (its position in plan.grids) with its pending runs, in plan order.
+struct WorkUnit {
+  std::size_t grid = 0;
+  std::vector<std::uint32_t> runs;
+};
+
+/// A finished run handed back by a backend: its outcome, and the start and goal it was planned
+/// between (the record keeps them).
+using RunSink = std::function<void(RunOutcome&& outcome, core::Cell start, core::Cell goal)>;
+
+/// Where the runs are planned when not on the local worker pool (the remote mode,
+/// experiment_remote.hpp).
+class RunBackend {
+ public:
+  virtual ~RunBackend() = default;
+  /// Plans every run of `units` (grid by grid, in order), handing each finished run to `done`,
+  /// one call at a time. Returns when all are done, or early once `stop` is requested (the runs
+  /// in flight are finished first). Throws to end the experiment; what `done` received stays
+  /// recorded.
+  virtual void run(const ExperimentPlan& plan, const std::vector<WorkUnit>& units,
+                   const RunSink& done, std::stop_token stop) = 0;
+  /// Runs in flight at once, for the report ("workers" of the session).
+  virtual std::size_t parallelism() const = 0;
+};
+
 struct ExecutionOptions {
   std::filesystem::path records_file;
   std::filesystem::path city_maps;
   std::size_t workers = 1;
   WorkerPlannerFactory planners;
+  /// When set, the runs go to this backend instead of the local pool (`workers` and `planners`
+  /// are then unused).
+  RunBackend* backend = nullptr;
   bool resume = false;
   std::string tool_version;
   std::string description;

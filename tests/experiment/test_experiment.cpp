@@ -243,9 +243,6 @@ TEST(ExperimentCommand, RefusesToOverwriteAndToResumeAnotherDesign) {
   EXPECT_EQ(again.code, kExitOk) << again.err;
   EXPECT_NE(again.out.find("(18 from records, 0 run now"), std::string::npos) << again.out;
 
-  const CliRun remote = run({"experiment", "--out", dir.string(), "--remote"});
-  EXPECT_EQ(remote.code, kExitUnavailable);
-  EXPECT_NE(remote.err.find("DDS"), std::string::npos);
   fs::remove_all(dir);
 }
 

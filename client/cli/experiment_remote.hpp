@@ -1,0 +1,77 @@
+#pragma once
+// The experiment's remote mode (`experiment --remote`): the plan's runs go to running rstar
+// servers through the load engine (load_engine.hpp: one client, grids by map reference, a closed
+// loop of N requests in flight). Grids are generated, published and run a batch at a time, in
+// plan order, and withdrawn once their runs are done, so the servers never hold more than
+// kRemoteMapsHeld of the experiment's maps (a server holds at most 64).
+//
+// What the wire cannot carry: the local runner's per-run deadline becomes the request's planning
+// timeout, which a server counts from the request's arrival (its queue wait included) and cuts to
+// its --max-timeout-ms; nothing else the local runner passes (it sets no expansion cap) is lost.
+// The worker's CPU time is not known remotely: the records leave it at 0 with the server's id,
+// and the report says "not measured (remote)".
+
+#include <cstddef>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+#include "cli/commands.hpp"
+#include "cli/experiment_run.hpp"
+#include "rstar/client/client.hpp"
+
+namespace rstar::cli {
+
+/// Grids published at once (a batch); the next batch is published after this one is withdrawn.
+inline constexpr std::size_t kRemoteMapsHeld = 32;
+
+/// The service stopped planning the experiment's runs: a server went away or stopped answering
+/// (exit_code kExitUnavailable), or answered without planning (kExitRejected, or kExitInternal
+/// for internal). The runs recorded so far are valid for --resume.
+class RemoteFailure : public std::runtime_error {
+ public:
+  RemoteFailure(const std::string& what, int exit_code)
+      : std::runtime_error(what), exit_code_(exit_code) {}
+  int exit_code() const { return exit_code_; }
+
+ private:
+  int exit_code_;
+};
+
+struct RemoteOptions {
+  ConnectionOptions connection;
+  /// Requests in flight; 0 = 2 × the servers' workers (their ServerStatus), at least 2.
+  std::size_t in_flight = 0;
+  /// Folder of the Moving AI street maps the city grids are made from.
+  std::string city_maps;
+};
+
+/// Plans through the servers one client reaches.
+class RemoteBackend final : public RunBackend {
+ public:
+  /// `service` is connected (cli::connect). Reads the servers' statuses for the default of
+  /// RemoteOptions::in_flight.
+  RemoteBackend(std::unique_ptr<client::Client> service, const RemoteOptions& options);
+  ~RemoteBackend() override;
+
+  /// Throws RemoteFailure when a request gets no reply (lost, no server), no server holds a
+  /// published map in time, or a server answers without planning (unknown_map, grid_too_large,
+  /// malformed, internal); busy and shutting_down are retried.
+  void run(const ExperimentPlan& plan, const std::vector<WorkUnit>& units, const RunSink& done,
+           std::stop_token stop) override;
+  std::size_t parallelism() const override { return in_flight_; }
+
+  /// "1 server (2 workers), 4 requests in flight, domain 7, default partition".
+  const std::string& description() const { return description_; }
+  /// Sends repeated after a busy or shutting_down answer, over all run() calls.
+  std::uint64_t retried() const { return retried_; }
+
+ private:
+  std::unique_ptr<client::Client> service_;
+  RemoteOptions options_;
+  std::size_t in_flight_ = 2;
+  std::string description_;
+  std::uint64_t retried_ = 0;
+};
+
+}  // namespace rstar::cli
