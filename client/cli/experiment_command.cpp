@@ -273,10 +273,11 @@ CLI::App* add_experiment_command(CLI::App& app, ExperimentCommand& command) {
       "  rstar-client experiment --out exp --quick --remote --domain 7   # through rstar-server\n"
       "\n"
       "--remote plans every run through the rstar servers of --domain / --partition (the load\n"
-      "command's machinery): each grid is published once by reference, a batch of 32 at a time\n"
-      "and withdrawn when its runs are done; busy answers are retried. Same seed, same records as\n"
-      "a local run, but for times, the server id and worker CPU (not measured remotely). A\n"
-      "server lost mid-run ends the command with exit code 3; --resume continues.\n"
+      "command's machinery): each grid is published once by reference, 16 at a time (the next\n"
+      "16 while these plan), and withdrawn when its runs are done; busy answers are retried.\n"
+      "Same seed, same records as a local run, but for times, the server id and worker CPU (not\n"
+      "measured remotely). A server lost mid-run ends the command with exit code 3; --resume\n"
+      "continues.\n"
       "\n"
       "--series fit: R* tail_safe with every combination of Delta = dist/a, K = max(b, Delta/c),\n"
       "m = Delta/d and w on training grids (dist 1000..8000), scored by the deterministic\n"
@@ -425,6 +426,13 @@ int run_experiment(const ExperimentCommand& command, Context& context,
   } catch (const std::runtime_error& e) {
     if (dynamic_cast<const InputError*>(&e) != nullptr) throw;
     throw InputError(e.what());
+  }
+  if (remote) {
+    const RemoteBackend::Phases& p = remote->phases();
+    context.log.info(
+        "experiment: remote, {} batches: grids generated in {:.2f} s, published and held in "
+        "{:.2f} s, planned in {:.2f} s; {} busy answers retried",
+        p.batches, p.generate_s, p.publish_s, p.plan_s, remote->retried());
   }
   if (!done.records_problem.empty()) {
     context.err << "warning: " << done.records_problem << "; the partial record was cut off and "

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <chrono>
 #include <exception>
+#include <future>
+#include <optional>
 #include <utility>
 
 #include "cli/load_engine.hpp"
@@ -11,6 +13,12 @@
 
 namespace rstar::cli {
 namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds(Clock::duration d) {
+  return std::chrono::duration<double>(d).count();
+}
 
 /// Beyond the planning timeout, how long a reply may take (queueing, transport) before the
 /// request counts as lost — and the server as gone.
@@ -44,6 +52,16 @@ class PublishedBatch {
  private:
   client::Client& service_;
   const Workload& workload_;
+};
+
+/// One batch of grids: the workload (its grids published by reference once prepared, withdrawn
+/// when the batch goes) and the plan index of each of its problems.
+struct Batch {
+  Workload workload;
+  std::vector<std::uint32_t> plan_index;
+  std::optional<PublishedBatch> published;  ///< declared last: withdraws before the rest goes
+  double generate_s = 0;
+  double publish_s = 0;
 };
 
 }  // namespace
@@ -81,11 +99,14 @@ void RemoteBackend::run(const ExperimentPlan& plan, const std::vector<WorkUnit>&
   load.retry_refused = true;
   const auto map_wait = std::chrono::milliseconds(options_.connection.server_wait_ms);
 
-  for (std::size_t first = 0; first < units.size() && !stop.stop_requested();
-       first += kRemoteMapsHeld) {
-    const std::size_t last = std::min(units.size(), first + kRemoteMapsHeld);
-    Workload workload;
-    std::vector<std::uint32_t> plan_index;  // by problem
+  // Batch b + 1 is generated, published and confirmed while batch b plans, so at most two
+  // batches (kRemoteMapsHeld maps) are held at once.
+  constexpr std::size_t kBatch = kRemoteMapsHeld / 2;
+  const auto prepare = [&](std::size_t first) {
+    auto batch = std::make_unique<Batch>();
+    const auto t0 = Clock::now();
+    const std::size_t last = std::min(units.size(), first + kBatch);
+    Workload& workload = batch->workload;
     for (std::size_t u = first; u < last; ++u) {
       const GridId& grid = plan.grids[units[u].grid];
       core::TestbedTask task = make_grid(grid, plan.design, options_.city_maps);
@@ -93,19 +114,38 @@ void RemoteBackend::run(const ExperimentPlan& plan, const std::vector<WorkUnit>&
       for (const std::uint32_t index : units[u].runs) {
         workload.problems.push_back(
             {g, task.start, task.goal, make_run_query(plan.runs[index], task, bindings)});
-        plan_index.push_back(index);
+        batch->plan_index.push_back(index);
       }
       workload.grids.push_back({"experiment:" + grid.name(), std::move(task.grid), {}});
     }
     workload.description = "experiment grids " + std::to_string(first) + ".." +
                            std::to_string(last - 1) + " of " + std::to_string(units.size());
-
-    const PublishedBatch published(*service_, workload);
+    const auto t1 = Clock::now();
+    batch->generate_s = seconds(t1 - t0);
+    batch->published.emplace(*service_, workload);
     try {
       prepare_grids(*service_, workload, /*map_ref=*/true, load.planner, map_wait);
     } catch (const std::runtime_error& e) {
       throw RemoteFailure(e.what(), kExitUnavailable);
     }
+    batch->publish_s = seconds(Clock::now() - t1);
+    return batch;
+  };
+
+  std::future<std::unique_ptr<Batch>> next;
+  if (!units.empty()) next = std::async(std::launch::async, prepare, 0);
+  for (std::size_t first = 0; first < units.size(); first += kBatch) {
+    const std::unique_ptr<Batch> current = next.get();
+    if (stop.stop_requested()) break;
+    if (first + kBatch < units.size()) {
+      next = std::async(std::launch::async, prepare, first + kBatch);
+    }
+    ++phases_.batches;
+    phases_.generate_s += current->generate_s;
+    phases_.publish_s += current->publish_s;
+    const Workload& workload = current->workload;
+    const std::vector<std::uint32_t>& plan_index = current->plan_index;
+    const auto t2 = Clock::now();
 
     std::stop_source halt;
     const std::stop_callback forward(stop, [&halt] { halt.request_stop(); });
@@ -136,6 +176,7 @@ void RemoteBackend::run(const ExperimentPlan& plan, const std::vector<WorkUnit>&
     load.requests = workload.problems.size();
     const LoadRunInfo info = run_load(*service_, workload, load, observe, halt.get_token());
     retried_ += info.retried_requests;
+    phases_.plan_s += seconds(Clock::now() - t2);
     if (failure) {
       client::Result r;
       r.status = failure->status;

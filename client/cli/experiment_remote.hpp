@@ -2,8 +2,9 @@
 // The experiment's remote mode (`experiment --remote`): the plan's runs go to running rstar
 // servers through the load engine (load_engine.hpp: one client, grids by map reference, a closed
 // loop of N requests in flight). Grids are generated, published and run a batch at a time, in
-// plan order, and withdrawn once their runs are done, so the servers never hold more than
-// kRemoteMapsHeld of the experiment's maps (a server holds at most 64).
+// plan order (the next batch prepared while the current one plans), and withdrawn once their
+// runs are done, so the servers never hold more than kRemoteMapsHeld of the experiment's maps
+// (a server holds at most 64).
 //
 // What the wire cannot carry: the local runner's per-run deadline becomes the request's planning
 // timeout, which a server counts from the request's arrival (its queue wait included) and cuts to
@@ -22,7 +23,8 @@
 
 namespace rstar::cli {
 
-/// Grids published at once (a batch); the next batch is published after this one is withdrawn.
+/// Grids published at once: two batches of half as many, the next one published (and confirmed
+/// held) while the current one plans, and each withdrawn when its runs are done.
 inline constexpr std::size_t kRemoteMapsHeld = 32;
 
 /// The service stopped planning the experiment's runs: a server went away or stopped answering
@@ -66,12 +68,22 @@ class RemoteBackend final : public RunBackend {
   /// Sends repeated after a busy or shutting_down answer, over all run() calls.
   std::uint64_t retried() const { return retried_; }
 
+  /// Where the wall time of run() went, for the log.
+  struct Phases {
+    std::size_t batches = 0;
+    double generate_s = 0;  ///< generating the testbed grids (in this process, as locally)
+    double publish_s = 0;   ///< publishing them and waiting until a server holds each
+    double plan_s = 0;      ///< the closed loops, to the last reply of each batch
+  };
+  const Phases& phases() const { return phases_; }
+
  private:
   std::unique_ptr<client::Client> service_;
   RemoteOptions options_;
   std::size_t in_flight_ = 2;
   std::string description_;
   std::uint64_t retried_ = 0;
+  Phases phases_;
 };
 
 }  // namespace rstar::cli

@@ -214,6 +214,35 @@ TEST(ExperimentRemote, QuickGivesTheLocalRecordsInEveryFieldButTimesCpuAndServer
   fs::remove_all(remote);
 }
 
+TEST(ExperimentRemote, MoreGridsThanAServerHoldsGoThroughInBatches) {
+  // 70 grids (a server holds at most 64 maps): published 16 at a time and withdrawn when done,
+  // with the same records as locally.
+  const std::string partition = partition_of_test();
+  ServerProcess server(partition, "exp-remote-many-" + std::to_string(getpid()));
+  ASSERT_TRUE(server.started());
+  const fs::path local = scratch("many_local");
+  const fs::path remote = scratch("many_remote");
+  const std::vector<std::string> design = {"--series", "w",         "--types",    "rect",
+                                           "--grids",  "70",        "--variants", "tail_safe",
+                                           "-q",       "--no-plots"};
+  const CliRun l = run(with({"experiment", "--out", local.string()}, design));
+  ASSERT_EQ(l.code, kExitOk) << l.err << l.out;
+  const CliRun r =
+      run(with(with({"experiment", "--out", remote.string()}, design), remote_args(partition)));
+  ASSERT_EQ(r.code, kExitOk) << r.err << r.out;
+  const auto a = comparable(local / "records.pb");
+  const auto b = comparable(remote / "records.pb");
+  ASSERT_EQ(a.size(), 70u * 7);
+  ASSERT_EQ(b.size(), a.size());
+  for (const auto& [key, want] : a) {
+    const auto it = b.find(key);
+    ASSERT_NE(it, b.end()) << "missing remotely: " << key;
+    EXPECT_EQ(it->second.DebugString(), want.DebugString()) << key;
+  }
+  fs::remove_all(local);
+  fs::remove_all(remote);
+}
+
 /// A design of 1,562 fast runs on one rect grid, so that the server can be killed in the middle.
 std::vector<std::string> resume_design(const fs::path& out) {
   return {"experiment", "--out",      out.string(),   "--quick",          "--types",
