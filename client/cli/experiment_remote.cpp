@@ -59,7 +59,8 @@ class PublishedBatch {
 struct Batch {
   Workload workload;
   std::vector<std::uint32_t> plan_index;
-  std::optional<PublishedBatch> published;  ///< declared last: withdraws before the rest goes
+  /// Declared after the workload it names, so that it withdraws the maps before that goes.
+  std::optional<PublishedBatch> published;
   double generate_s = 0;
   double publish_s = 0;
 };
@@ -98,6 +99,7 @@ void RemoteBackend::run(const ExperimentPlan& plan, const std::vector<WorkUnit>&
   load.reply_wait = std::chrono::milliseconds(plan.design.run_timeout_ms) + kReplyMargin;
   load.retry_refused = true;
   const auto map_wait = std::chrono::milliseconds(options_.connection.server_wait_ms);
+  const PlannerOptions planner = load.planner;  // prepare's own copy: it runs beside run_load
 
   // Batch b + 1 is generated, published and confirmed while batch b plans, so at most two
   // batches (kRemoteMapsHeld maps) are held at once.
@@ -124,7 +126,7 @@ void RemoteBackend::run(const ExperimentPlan& plan, const std::vector<WorkUnit>&
     batch->generate_s = seconds(t1 - t0);
     batch->published.emplace(*service_, workload);
     try {
-      prepare_grids(*service_, workload, /*map_ref=*/true, load.planner, map_wait);
+      prepare_grids(*service_, workload, /*map_ref=*/true, planner, map_wait);
     } catch (const std::runtime_error& e) {
       throw RemoteFailure(e.what(), kExitUnavailable);
     }
