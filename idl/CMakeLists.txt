@@ -17,6 +17,7 @@ add_library(rstar_wire
   src/c_convert.cpp
   src/convert.cpp
   src/endpoints.cpp
+  src/security.cpp
   $<TARGET_OBJECTS:rstar_idl_objects>)
 add_library(rstar::wire ALIAS rstar_wire)
 add_dependencies(rstar_wire rstar_idl_c_generate)  # our sources include the generated rstar.h

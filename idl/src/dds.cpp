@@ -15,6 +15,7 @@ static_assert(kDefaultDomain == DDS_DOMAIN_DEFAULT);
 static_assert(std::is_same_v<std::intptr_t, dds_attach_t>);
 static_assert(sizeof(Guid) == sizeof(dds_guid_t));
 static_assert(Error::kTimeout == DDS_RETCODE_TIMEOUT);
+static_assert(Error::kNotAllowedBySecurity == DDS_RETCODE_NOT_ALLOWED_BY_SECURITY);
 
 std::string error_text(std::int32_t code, std::string_view context) {
   std::string text(context);
@@ -23,6 +24,9 @@ std::string error_text(std::int32_t code, std::string_view context) {
   text += " (";
   text += std::to_string(code);
   text += ")";
+  if (code == DDS_RETCODE_NOT_ALLOWED_BY_SECURITY) {
+    text += ": the DDS Security permissions document does not grant it";
+  }
   return text;
 }
 
@@ -154,6 +158,11 @@ Qos& Qos::partitions(const std::vector<std::string>& names) {
   for (const auto& n : names)
     ptrs.push_back(n.c_str());
   dds_qset_partition(qos_, static_cast<std::uint32_t>(ptrs.size()), ptrs.data());
+  return *this;
+}
+
+Qos& Qos::property(const std::string& name, const std::string& value) {
+  dds_qset_prop(qos_, name.c_str(), value.c_str());
   return *this;
 }
 

@@ -29,6 +29,8 @@ class Error : public std::runtime_error {
  public:
   /// DDS_RETCODE_TIMEOUT: e.g. a reliable write whose readers do not keep up.
   static constexpr std::int32_t kTimeout = -10;
+  /// DDS_RETCODE_NOT_ALLOWED_BY_SECURITY: DDS Security's permissions refuse the entity.
+  static constexpr std::int32_t kNotAllowedBySecurity = -13;
 
   /// what() is "<context>: <dds_strretcode(code)> (<code>)".
   Error(std::int32_t code, std::string_view context);
@@ -90,6 +92,8 @@ class Qos {
   Qos& liveliness_manual_by_topic(std::chrono::nanoseconds lease);
   /// Publisher / subscriber QoS. An empty list is the default partition "".
   Qos& partitions(const std::vector<std::string>& names);
+  /// A participant property (name/value pair), e.g. DDS Security's "dds.sec.*" settings.
+  Qos& property(const std::string& name, const std::string& value);
 
   const dds_qos* native() const noexcept { return qos_; }
   dds_qos* native() noexcept { return qos_; }
