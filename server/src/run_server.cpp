@@ -90,6 +90,12 @@ std::optional<CommandLine> parse_command_line(std::span<const std::string> args,
       ->envname("RSTAR_MAX_TIMEOUT_MS")
       ->capture_default_str()
       ->check(CLI::Range(std::uint32_t{1}, UINT32_MAX));
+  app.add_option("--security", o.security_dir,
+                 "DDS Security: a directory with identity_ca.pem, cert.pem, key.pem, "
+                 "permissions_ca.pem, governance.p7s and permissions.p7s (see "
+                 "docker/security/make-dev-pki.sh); plugins from RSTAR_SECURITY_PLUGINS, else "
+                 "Debian's libddsc0debian folder (default: no security)")
+      ->envname("RSTAR_SECURITY_DIR");
   app.add_option("--server-id", o.server_id,
                  "this server's id in replies and status (default: "
                  "<host>-<pid>)")

@@ -29,6 +29,7 @@
 #include "rstar/wire/dds.hpp"
 #include "rstar/wire/endpoints.hpp"
 #include "rstar/wire/messages.hpp"
+#include "rstar/wire/security.hpp"
 
 namespace rstar::server {
 namespace {
@@ -242,7 +243,11 @@ void Server::Impl::start() {
   if (started_.exchange(true)) throw std::logic_error("Server::start called twice");
   wire::EndpointOptions where;
   where.partitions = options_.partitions;
-  participant_.emplace(options_.domain);
+  participant_.emplace(wire::make_participant(options_.domain, {options_.security_dir, {}}));
+  if (!options_.security_dir.empty()) {
+    spdlog::info("DDS Security: identity, governance and permissions from {}",
+                 options_.security_dir.string());
+  }
   // The ReplyWriter before the RequestReader, so a client that matched our reader can be
   // answered.
   replies_.emplace(*participant_, where);

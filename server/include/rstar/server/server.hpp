@@ -24,6 +24,10 @@ struct ServerOptions {
   std::uint32_t domain = kConfigDomain;
   /// DDS partitions of all the server's endpoints; empty = the default partition.
   std::vector<std::string> partitions;
+  /// DDS Security: a directory with the server's identity, the CAs, the governance and its
+  /// permissions (README "Secure mode"); empty = no security. The plugins are looked for in
+  /// RSTAR_SECURITY_PLUGINS, else Debian's libddsc0debian folder.
+  std::filesystem::path security_dir;
   /// Planning threads; 0 = usable_cores().
   std::size_t workers = 0;
   /// Requests accepted but not yet running; beyond it a request is answered BUSY at once. ≥ 1.
@@ -81,8 +85,9 @@ class Server {
   /// Creates the DDS entities and threads. On return every endpoint exists and the first
   /// ServerStatus is published, so a client that waits for a match can send at once (maps
   /// published before may still be arriving: counters().maps says when they are held). Throws
-  /// wire::dds::Error (a std::runtime_error) when DDS cannot be set up; throws std::logic_error
-  /// when called twice.
+  /// wire::dds::Error (a std::runtime_error) when DDS cannot be set up, wire::SecurityError (also
+  /// a std::runtime_error) when DDS Security refuses security_dir; throws std::logic_error when
+  /// called twice.
   void start();
   /// Graceful stop, from any thread, idempotent, non-blocking: answer every queued request
   /// SHUTTING_DOWN at once, and every request that arrives while stopping; let running ones
