@@ -41,6 +41,8 @@ struct ConnectionOptions {
   std::optional<std::uint32_t> domain;
   /// --partition (repeatable), else RSTAR_PARTITIONS (comma-separated); empty = the default.
   std::vector<std::string> partitions;
+  /// --security DIR, else RSTAR_SECURITY_DIR: DDS Security's documents; empty = no security.
+  std::string security;
   /// How long to wait for a server to match before giving up (exit kExitUnavailable).
   std::int64_t server_wait_ms = 5000;
   /// How long to wait for each reply; 0 = the planner's --timeout-ms + 10 s (70 s without one).

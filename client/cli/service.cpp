@@ -34,6 +34,13 @@ void add_connection_options(CLI::App& app, ConnectionOptions& options, bool plan
       ->envname("RSTAR_PARTITIONS")
       ->delimiter(',')
       ->group(group);
+  app.add_option("--security", options.security,
+                 "DDS Security: a directory with identity_ca.pem, cert.pem, key.pem, "
+                 "permissions_ca.pem, governance.p7s and permissions.p7s (see "
+                 "docker/security/make-dev-pki.sh); plugins from RSTAR_SECURITY_PLUGINS, else "
+                 "Debian's (default: RSTAR_SECURITY_DIR, else no security)")
+      ->envname("RSTAR_SECURITY_DIR")
+      ->group(group);
   if (!planning) return;
   app.add_option("--server-wait-ms", options.server_wait_ms,
                  "How long to wait for a server before giving up (exit code 3)")
@@ -57,18 +64,29 @@ std::string where_text(const ConnectionOptions& options, std::uint32_t domain) {
   return text;
 }
 
-std::unique_ptr<client::Client> connect(const ConnectionOptions& options, std::ostream& err) {
+client::ClientOptions client_options(const ConnectionOptions& options) {
   client::ClientOptions o;
   o.domain = options.domain.value_or(client::kConfigDomain);
   o.partitions = options.partitions;
-  std::unique_ptr<client::Client> c;
+  o.security_dir = options.security;
+  return o;
+}
+
+std::unique_ptr<client::Client> make_client(const ConnectionOptions& options, std::ostream& err) {
   try {
-    c = std::make_unique<client::Client>(o);
+    return std::make_unique<client::Client>(client_options(options));
   } catch (const std::exception& e) {
+    if (!options.security.empty())
+      throw InputError("--security " + options.security + ": " + e.what());
     err << "error: DDS could not be set up (check CYCLONEDDS_URI and --domain): " << e.what()
         << '\n';
     return nullptr;
   }
+}
+
+std::unique_ptr<client::Client> connect(const ConnectionOptions& options, std::ostream& err) {
+  std::unique_ptr<client::Client> c = make_client(options, err);
+  if (!c) return nullptr;
   if (!c->wait_for_server(std::chrono::milliseconds(options.server_wait_ms))) {
     err << "error: no rstar server found within " << options.server_wait_ms << " ms on "
         << where_text(options, c->domain())

@@ -16,8 +16,17 @@
 
 namespace rstar::cli {
 
+/// The client library's options for these: domain, partitions, security.
+client::ClientOptions client_options(const ConnectionOptions& options);
+
+/// The client these options make. Throws InputError when --security is given and DDS Security
+/// refuses it (missing or altered documents, an identity the CAs do not know, permissions that do
+/// not grant the client's endpoints); prints why to `err` and returns nullptr when DDS could not
+/// be set up otherwise.
+std::unique_ptr<client::Client> make_client(const ConnectionOptions& options, std::ostream& err);
+
 /// A client connected to at least one server, or nullptr after printing why not to `err` (DDS
-/// could not be set up, or no server matched within --server-wait-ms).
+/// could not be set up, or no server matched within --server-wait-ms). Throws as make_client.
 std::unique_ptr<client::Client> connect(const ConnectionOptions& options, std::ostream& err);
 
 /// "domain 7, default partition" / "domain 7, partitions 'a', 'b'".

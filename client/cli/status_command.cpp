@@ -100,17 +100,8 @@ CLI::App* add_status_command(CLI::App& app, StatusCommand& command) {
 int run_status(const StatusCommand& command, Context& context) {
   ConnectionOptions connection = command.connection;
   const auto deadline = Clock::now() + std::chrono::milliseconds(command.wait_ms);
-  client::ClientOptions options;
-  options.domain = connection.domain.value_or(client::kConfigDomain);
-  options.partitions = connection.partitions;
-  std::unique_ptr<client::Client> service;
-  try {
-    service = std::make_unique<client::Client>(options);
-  } catch (const std::exception& e) {
-    context.err << "error: DDS could not be set up (check CYCLONEDDS_URI and --domain): "
-                << e.what() << '\n';
-    return kExitUnavailable;
-  }
+  const std::unique_ptr<client::Client> service = make_client(connection, context.err);
+  if (!service) return kExitUnavailable;
   const auto left = [&] {
     return std::chrono::duration_cast<std::chrono::milliseconds>(
         std::max(Clock::duration::zero(), deadline - Clock::now()));

@@ -18,15 +18,18 @@
 #include "rstar/wire/convert.hpp"
 #include "rstar/wire/dds.hpp"
 #include "rstar/wire/endpoints.hpp"
+#include "rstar/wire/security.hpp"
 
 namespace rstar::client {
 
 struct Participant::Impl {
-  explicit Impl(std::uint32_t domain) : participant(domain) {}
+  Impl(std::uint32_t domain, const std::filesystem::path& security_dir)
+      : participant(wire::make_participant(domain, {security_dir, {}})) {}
   wire::dds::Participant participant;
 };
 
-Participant::Participant(std::uint32_t domain) : impl_(std::make_shared<Impl>(domain)) {}
+Participant::Participant(std::uint32_t domain, const std::filesystem::path& security_dir)
+    : impl_(std::make_shared<Impl>(domain, security_dir)) {}
 
 std::uint32_t Participant::domain() const {
   return impl_->participant.domain_id();
@@ -453,7 +456,9 @@ struct Client::Impl {
   std::thread dispatcher;
 };
 
-Client::Client(ClientOptions options) : Client(Participant(options.domain), std::move(options)) {}
+// options is copied, not moved: the arguments' evaluation order is unspecified.
+Client::Client(ClientOptions options)
+    : Client(Participant(options.domain, options.security_dir), options) {}
 
 Client::Client(Participant participant, ClientOptions options)
     : impl_(std::make_unique<Impl>(std::move(participant), std::move(options))) {}

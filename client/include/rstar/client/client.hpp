@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <filesystem>
 #include <future>
 #include <memory>
 #include <string>
@@ -24,8 +25,11 @@ inline constexpr std::uint32_t kConfigDomain = 0xFFFF'FFFFu;
 /// participant of a domain is created.
 class Participant {
  public:
-  /// Throws std::runtime_error when DDS cannot join the domain.
-  explicit Participant(std::uint32_t domain = kConfigDomain);
+  /// Throws std::runtime_error when DDS cannot join the domain. With a security_dir (see
+  /// ClientOptions::security_dir) the participant uses DDS Security; a refused identity or
+  /// document throws std::runtime_error saying which directory and what to check.
+  explicit Participant(std::uint32_t domain = kConfigDomain,
+                       const std::filesystem::path& security_dir = {});
   /// The domain id actually joined.
   std::uint32_t domain() const;
 
@@ -38,6 +42,11 @@ class Participant {
 struct ClientOptions {
   /// The domain of the client's own participant (ignored when a Participant is given).
   std::uint32_t domain = kConfigDomain;
+  /// DDS Security for the client's own participant (ignored when a Participant is given): a
+  /// directory with identity_ca.pem, cert.pem, key.pem, permissions_ca.pem, governance.p7s and
+  /// permissions.p7s (README "Secure mode"); empty = no security. The plugins are looked for in
+  /// RSTAR_SECURITY_PLUGINS, else Debian's libddsc0debian folder.
+  std::filesystem::path security_dir;
   /// DDS partitions of every endpoint; empty = the default partition. A client meets only the
   /// servers with a partition in common.
   std::vector<std::string> partitions;
@@ -58,7 +67,8 @@ struct ClientOptions {
 class Client {
  public:
   /// A client with its own participant on options.domain. Throws std::runtime_error when DDS
-  /// cannot be set up.
+  /// cannot be set up, including when DDS Security refuses the participant or one of the
+  /// client's endpoints (permissions that do not grant publishing requests, for one).
   explicit Client(ClientOptions options = {});
   /// A client on a participant shared with others.
   Client(Participant participant, ClientOptions options = {});
