@@ -17,7 +17,7 @@ packages=(
   cyclonedds-dev cyclonedds-tools libprotobuf-dev protobuf-compiler
   libspdlog-dev libcli11-dev libyaml-cpp-dev nlohmann-json3-dev libstb-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  clang clang-format libclang-rt-14-dev gnuplot-nox iproute2 procps
+  clang clang-format libclang-rt-14-dev gnuplot-nox iproute2 procps openssl
 )
 
 as_root() {

@@ -6,5 +6,9 @@
 
 extern "C" const char* __tsan_default_suppressions();
 extern "C" const char* __tsan_default_suppressions() {
-  return "race:libddsc.so\n";
+  // The DDS Security plugins, which Cyclone loads with dlopen, are not built with TSan either.
+  return "race:libddsc.so\n"
+         "race:libdds_security_auth.so\n"
+         "race:libdds_security_ac.so\n"
+         "race:libdds_security_crypto.so\n";
 }
