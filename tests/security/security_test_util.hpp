@@ -74,21 +74,13 @@ inline void write_text(const fs::path& file, const std::string& text) {
 /// destruction. Started from the calling thread, so it inherits that thread's namespaces.
 class Child {
  public:
-  Child(const std::vector<std::string>& argv, const fs::path& out, const fs::path& err,
-        const std::vector<std::string>& extra_env = {})
+  Child(const std::vector<std::string>& argv, const fs::path& out, const fs::path& err)
       : out_(out), err_(err) {
     std::vector<std::string> args = argv;
     std::vector<char*> cargv;
     for (auto& a : args)
       cargv.push_back(a.data());
     cargv.push_back(nullptr);
-    std::vector<std::string> env_strings = extra_env;
-    std::vector<char*> cenv;
-    for (auto& e : env_strings)
-      cenv.push_back(e.data());
-    for (char** e = environ; *e != nullptr; ++e)
-      cenv.push_back(*e);
-    cenv.push_back(nullptr);
     posix_spawn_file_actions_t actions;
     posix_spawn_file_actions_init(&actions);
     posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
@@ -96,7 +88,7 @@ class Child {
                                      O_WRONLY | O_CREAT | O_TRUNC, 0644);
     posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, err.c_str(),
                                      O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    const int rc = posix_spawn(&pid_, cargv[0], &actions, nullptr, cargv.data(), cenv.data());
+    const int rc = posix_spawn(&pid_, cargv[0], &actions, nullptr, cargv.data(), environ);
     posix_spawn_file_actions_destroy(&actions);
     if (rc != 0) {
       pid_ = -1;
@@ -156,11 +148,10 @@ struct Ran {
 };
 
 /// Runs argv to its end in `scratch` (its output files go there).
-inline Ran run(const std::vector<std::string>& argv, const fs::path& scratch,
-               const std::vector<std::string>& extra_env = {}) {
+inline Ran run(const std::vector<std::string>& argv, const fs::path& scratch) {
   static int counter = 0;
   const std::string tag = std::to_string(++counter);
-  Child child(argv, scratch / ("run" + tag + ".out"), scratch / ("run" + tag + ".err"), extra_env);
+  Child child(argv, scratch / ("run" + tag + ".out"), scratch / ("run" + tag + ".err"));
   Ran r;
   const auto code = child.wait();
   if (!code) {
