@@ -14,8 +14,8 @@
 #
 #   server: subscribes to requests, maps and cancels; publishes replies and status.
 #   client: publishes requests, maps and cancels; subscribes to replies and status.
-#   reader: subscribes to replies and status only; may publish nothing (a monitoring identity,
-#           and the tests' "client without permission").
+#   reader: subscribes to replies and status only; may publish nothing (the tests' client without
+#           permission to send requests: rstar-client refuses to start with it).
 #
 # Two CAs (identity and permissions), P-256 keys, validity 2020..2120 for the documents and
 # about 30 years for the certificates, fixed serial numbers. Running it twice gives two PKIs that

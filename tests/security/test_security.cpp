@@ -28,6 +28,8 @@ namespace {
 constexpr std::uint32_t kDomain = 230;
 /// How long a client that should find no server waits for one.
 constexpr const char* kShortServerWaitMs = "3000";
+/// How long a client that should find the server may wait for it.
+constexpr const char* kLongServerWaitMs = "30000";
 
 /// A 32 x 6 map with a wall that leaves one gap, so the path is not a straight line.
 constexpr const char* kMap =
@@ -71,6 +73,10 @@ class Secure : public ::testing::Test {
     if (std::find(extra.begin(), extra.end(), "--local") == extra.end()) {
       argv.insert(argv.end(), {"--domain", std::to_string(kDomain), "--partition", partition_});
     }
+    // A client that should find the server may need long for the handshake under a sanitizer.
+    if (std::find(extra.begin(), extra.end(), "--server-wait-ms") == extra.end()) {
+      argv.insert(argv.end(), {"--server-wait-ms", kLongServerWaitMs});
+    }
     argv.insert(argv.end(), extra.begin(), extra.end());
     return run(argv, scratch());
   }
@@ -100,10 +106,10 @@ TEST_F(Secure, AnAuthorisedClientPlansOverASecureServerAsItWouldLocally) {
   EXPECT_EQ(server->counters().ok, 1u);
 
   // status, too, sees the server through the secure domain.
-  const Ran status =
-      run({RSTAR_CLIENT_BINARY, "status", "--domain", std::to_string(kDomain), "--partition",
-           partition_, "--security", identity("client").string(), "--format", "json"},
-          scratch());
+  const Ran status = run({RSTAR_CLIENT_BINARY, "status", "--domain", std::to_string(kDomain),
+                          "--partition", partition_, "--security", identity("client").string(),
+                          "--format", "json", "--wait-ms", kLongServerWaitMs},
+                         scratch());
   ASSERT_EQ(status.exit_code, 0) << status.err;
   EXPECT_NE(status.out.find(server->id()), std::string::npos) << status.out;
 }
