@@ -229,11 +229,20 @@ TEST_F(Secure, AMissingDocumentOrPluginIsNamed) {
     EXPECT_NE(std::string(e.what()).find("libdds_security_auth.so"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("RSTAR_SECURITY_PLUGINS"), std::string::npos);
   }
-  const Ran server = run(
-      {RSTAR_SERVER_BINARY, "--domain", std::to_string(kDomain), "--security", incomplete.string()},
-      scratch());
+  // The binaries take both from the environment too.
+  const Ran server = run({"/usr/bin/env", "RSTAR_SECURITY_DIR=" + incomplete.string(),
+                          RSTAR_SERVER_BINARY, "--domain", std::to_string(kDomain)},
+                         scratch());
   EXPECT_EQ(server.exit_code, 1) << server.err;
   EXPECT_NE(server.err.find("key.pem does not exist"), std::string::npos) << server.err;
+  const fs::path no_plugins = scratch() / "no-plugins";
+  const Ran client = run(
+      {"/usr/bin/env", "RSTAR_SECURITY_PLUGINS=" + no_plugins.string(), RSTAR_CLIENT_BINARY,
+       "status", "--domain", std::to_string(kDomain), "--security", identity("client").string()},
+      scratch());
+  EXPECT_EQ(client.exit_code, 2) << client.err;
+  EXPECT_NE(client.err.find((no_plugins / "libdds_security_auth.so").string()), std::string::npos)
+      << client.err;
 }
 
 }  // namespace
