@@ -12,18 +12,18 @@ namespace {
 
 namespace fs = std::filesystem;
 
-/// The file, absolute, after checking that it can be read.
-fs::path readable(const fs::path& file, const char* what) {
+/// The file, absolute, after checking that it can be read; `hint` ends the error message.
+fs::path readable(const fs::path& file, const char* what, const std::string& hint = "") {
   std::error_code ec;
   const fs::path absolute = fs::absolute(file, ec);
   const fs::path& shown = ec ? file : absolute;
   if (!fs::is_regular_file(shown, ec)) {
     throw SecurityError("DDS Security: " + std::string(what) + " " + shown.string() +
-                        " does not exist (or is not a file)");
+                        " does not exist (or is not a file)" + hint);
   }
   if (!std::ifstream(shown, std::ios::binary)) {
     throw SecurityError("DDS Security: " + std::string(what) + " " + shown.string() +
-                        " cannot be read");
+                        " cannot be read" + hint);
   }
   return shown;
 }
@@ -64,8 +64,8 @@ dds::Qos security_qos(const Security& security) {
 
   const fs::path plugins = security_plugins_dir(security);
   const auto plugin = [&](const char* name) {
-    return readable(plugins / name,
-                    "the plugin (set RSTAR_SECURITY_PLUGINS to the folder that has it)")
+    return readable(plugins / name, "the plugin",
+                    std::string("; set ") + kSecurityPluginsEnv + " to the folder that has it")
         .string();
   };
   qos.property(DDS_SEC_PROP_AUTH_LIBRARY_PATH, plugin("libdds_security_auth.so"))
