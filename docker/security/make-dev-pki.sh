@@ -17,8 +17,8 @@
 #   reader: subscribes to replies and status only; may publish nothing (the tests' client without
 #           permission to send requests: rstar-client refuses to start with it).
 #
-# Two CAs (identity and permissions), P-256 keys, validity 2020..2120 for the documents and
-# about 30 years for the certificates, fixed serial numbers. Running it twice gives two PKIs that
+# Two CAs (identity and permissions), P-256 keys, validity 2020..2120 for the certificates and the
+# documents, serial numbers 1..5 in a fixed order. Running it twice gives two PKIs that
 # do not trust each other (fresh keys). OUTDIR must not exist or be empty.
 set -euo pipefail
 
@@ -36,9 +36,8 @@ command -v openssl >/dev/null || { echo "$0: openssl is not installed" >&2; exit
 mkdir -p "$out/ca"
 out=$(cd "$out" && pwd)
 ca=$out/ca
-days=10950
 org="O=rstar development PKI"
-# No -days on the documents: their validity is in the XML.
+# Certificates and documents are valid 2020..2120, so hosts whose clocks disagree still agree.
 not_before=2020-01-01T00:00:00
 not_after=2120-01-01T00:00:00
 
@@ -47,13 +46,46 @@ quiet() { "$@" >/dev/null 2>&1 || { echo "$0: failed: $*" >&2; "$@"; exit 1; }; 
 
 new_key() { quiet openssl genpkey -algorithm EC -pkeyopt ec_paramgen_curve:P-256 -out "$1"; }
 
+# `openssl ca` (unlike `x509 -req` in OpenSSL 3.0) sets a start date in the past. Its database
+# lives in ca/db; serial numbers count from 1 in the order below.
+mkdir -p "$ca/db/new"
+: >"$ca/db/index.txt"
+echo 01 >"$ca/db/serial"
+cat >"$ca/db/openssl.cnf" <<EOF
+[ ca ]
+default_ca = dev
+[ dev ]
+database = $ca/db/index.txt
+new_certs_dir = $ca/db/new
+serial = $ca/db/serial
+default_md = sha256
+policy = any_name
+preserve = yes
+unique_subject = no
+copy_extensions = none
+[ any_name ]
+organizationName = optional
+commonName = supplied
+[ ca_cert ]
+basicConstraints = critical,CA:TRUE
+keyUsage = critical,keyCertSign,cRLSign,digitalSignature
+[ identity_cert ]
+basicConstraints = critical,CA:FALSE
+keyUsage = critical,digitalSignature
+EOF
+issue() {  # issue CSR OUT EXTENSIONS [ca args...]: a certificate valid 2020..2120
+  local csr=$1 cert=$2 ext=$3
+  shift 3
+  quiet openssl ca -batch -notext -config "$ca/db/openssl.cnf" -in "$csr" -out "$cert" \
+    -startdate 20200101000000Z -enddate 21200101000000Z -extensions "$ext" "$@"
+  rm -f "$csr"
+}
+
 # A self-signed CA: new_ca NAME "CN=..."
 new_ca() {
   new_key "$ca/$1.key"
-  quiet openssl req -x509 -new -key "$ca/$1.key" -out "$ca/$1.pem" -days "$days" -sha256 \
-    -subj "/$org/CN=$2" -set_serial 1 \
-    -addext "basicConstraints=critical,CA:TRUE" \
-    -addext "keyUsage=critical,keyCertSign,cRLSign,digitalSignature"
+  quiet openssl req -new -key "$ca/$1.key" -out "$ca/$1.csr" -subj "/$org/CN=$2"
+  issue "$ca/$1.csr" "$ca/$1.pem" ca_cert -selfsign -keyfile "$ca/$1.key"
 }
 
 new_ca identity_ca "rstar dev identity CA"
@@ -105,18 +137,14 @@ topics_xml() {  # topics_xml TOPIC...: the <topics> element of a rule
   echo "          <partitions><partition>*</partition></partitions>"
 }
 
-# identity NAME SERIAL "PUBLISH TOPICS" "SUBSCRIBE TOPICS"
+# identity NAME "PUBLISH TOPICS" "SUBSCRIBE TOPICS"
 identity() {
-  local name=$1 serial=$2 publish=$3 subscribe=$4 dir=$out/$1
+  local name=$1 publish=$2 subscribe=$3 dir=$out/$1
   mkdir -p "$dir"
   new_key "$dir/key.pem"
   quiet openssl req -new -key "$dir/key.pem" -out "$ca/$name.csr" -subj "/$org/CN=rstar $name"
-  printf '%s\n' "basicConstraints=critical,CA:FALSE" "keyUsage=critical,digitalSignature" \
-    >"$ca/leaf.ext"
-  quiet openssl x509 -req -in "$ca/$name.csr" -out "$dir/cert.pem" -days "$days" -sha256 \
-    -CA "$ca/identity_ca.pem" -CAkey "$ca/identity_ca.key" -set_serial "$serial" \
-    -extfile "$ca/leaf.ext"
-  rm -f "$ca/$name.csr" "$ca/leaf.ext"
+  issue "$ca/$name.csr" "$dir/cert.pem" identity_cert \
+    -cert "$ca/identity_ca.pem" -keyfile "$ca/identity_ca.key"
   local subject
   subject=$(openssl x509 -in "$dir/cert.pem" -noout -subject -nameopt RFC2253 | sed 's/^subject=//')
   {
@@ -165,11 +193,11 @@ EOF
   chmod 0755 "$dir"
 }
 
-identity server 2 "rstar/plan_reply rstar/server_status" \
+identity server "rstar/plan_reply rstar/server_status" \
   "rstar/plan_request rstar/map rstar/cancel"
-identity client 3 "rstar/plan_request rstar/map rstar/cancel" \
+identity client "rstar/plan_request rstar/map rstar/cancel" \
   "rstar/plan_reply rstar/server_status"
-identity reader 4 "" "rstar/plan_reply rstar/server_status"
+identity reader "" "rstar/plan_reply rstar/server_status"
 
 chmod 0755 "$out" "$ca"
 chmod 0644 "$ca"/*.pem "$ca"/*.xml "$ca"/*.p7s
