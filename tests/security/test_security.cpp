@@ -112,6 +112,32 @@ TEST_F(Secure, AnAuthorisedClientPlansOverASecureServerAsItWouldLocally) {
                          scratch());
   ASSERT_EQ(status.exit_code, 0) << status.err;
   EXPECT_NE(status.out.find(server->id()), std::string::npos) << status.out;
+
+  // load, with maps published on rstar/map and requests naming them.
+  const Ran load = run({RSTAR_CLIENT_BINARY,
+                        "load",
+                        "--domain",
+                        std::to_string(kDomain),
+                        "--partition",
+                        partition_,
+                        "--security",
+                        identity("client").string(),
+                        "--server-wait-ms",
+                        kLongServerWaitMs,
+                        "--testbed",
+                        "rect",
+                        "--testbed-size",
+                        "32",
+                        "--testbed-count",
+                        "2",
+                        "--map-ref",
+                        "-n",
+                        "4",
+                        "--quiet"},
+                       scratch());
+  ASSERT_EQ(load.exit_code, 0) << load.err;
+  EXPECT_NE(load.out.find("ok 4 (100.0 %)"), std::string::npos) << load.out;
+  EXPECT_GE(server->counters().ok, 5u);  // the plan, and load's (maps are withdrawn at its exit)
 }
 
 TEST_F(Secure, ParticipantsWithoutATrustedIdentityNeitherMatchNorReachTheServer) {
