@@ -92,6 +92,9 @@ class Tombstones {
 };
 
 constexpr std::size_t kRequestBatch = 8;
+/// How long a reply may wait for a slow client before it is given up (see send()); while the
+/// server stops, a reply that times out once is given up at once.
+constexpr auto kReplyPatience = 30s;
 
 void check_options(const ServerOptions& o) {
   auto fail = [](const std::string& what) {
@@ -701,21 +704,40 @@ void Server::Impl::send(wire::PlanReplyMsg& reply) {
     Impl* self;
     ~Announce() { self->changed(); }
   } announce{this};
-  try {
-    replies_->write(reply);
-  } catch (const wire::dds::Error& e) {
-    counters_.reply_failures.fetch_add(1);
-    if (e.code() == wire::dds::Error::kTimeout) {
-      spdlog::warn("reply to {}:{} not delivered: the client does not keep up or is gone ({})",
-                   short_id(reply.client_id), reply.request_id, e.what());
-    } else {
+  // A reliable write times out (after the QoS's 1 s) when a reader's history is full: a client
+  // that does not take its replies fast enough. Its reply is not dropped for that: the write is
+  // tried again until it goes through or kReplyPatience has passed. A client that is gone stops
+  // holding the writer back once its lease expires (its reader is then unmatched), well within
+  // that. Meanwhile this thread waits, which slows the server's intake down to what its
+  // clients take: back-pressure instead of lost replies.
+  const auto give_up = Clock::now() + kReplyPatience;
+  for (int attempt = 1;; ++attempt) {
+    try {
+      replies_->write(reply);
+      if (attempt > 1) {
+        spdlog::info("reply to {}:{} delivered after {} attempts", short_id(reply.client_id),
+                     reply.request_id, attempt);
+      }
+      break;
+    } catch (const wire::dds::Error& e) {
+      if (e.code() == wire::dds::Error::kTimeout && Clock::now() < give_up &&
+          !stop_requested_.load()) {
+        if (attempt == 1) {
+          spdlog::warn("reply to {}:{} waits: a client does not keep up ({}); trying again",
+                       short_id(reply.client_id), reply.request_id, e.what());
+        }
+        continue;
+      }
+      counters_.reply_failures.fetch_add(1);
+      spdlog::error("reply to {}:{} not delivered after {} attempts: {}", short_id(reply.client_id),
+                    reply.request_id, attempt, e.what());
+      break;
+    } catch (const std::exception& e) {
+      counters_.reply_failures.fetch_add(1);
       spdlog::error("reply to {}:{} failed: {}", short_id(reply.client_id), reply.request_id,
                     e.what());
+      break;
     }
-  } catch (const std::exception& e) {
-    counters_.reply_failures.fetch_add(1);
-    spdlog::error("reply to {}:{} failed: {}", short_id(reply.client_id), reply.request_id,
-                  e.what());
   }
   counters_.replied.fetch_add(1);
 }

@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "cli/run_cli.hpp"
+#include "cli_run.hpp"
 #include "rstar/records/records.hpp"
 #include "test_support.hpp"
 
@@ -68,21 +69,8 @@ std::string street_maps() {
     }                                                                                     \
   } while (false)
 
-struct CliRun {
-  int code = -1;
-  std::string out;
-  std::string err;
-};
-
-CliRun run(const std::vector<std::string>& args) {
-  std::ostringstream out;
-  std::ostringstream err;
-  CliRun r;
-  r.code = run_cli(args, out, err);
-  r.out = out.str();
-  r.err = err.str();
-  return r;
-}
+using test::CliRun;
+using test::run;
 
 std::vector<std::string> with(std::vector<std::string> args, const std::vector<std::string>& more) {
   args.insert(args.end(), more.begin(), more.end());

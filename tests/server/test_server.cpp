@@ -1,6 +1,7 @@
 // The server in-process, driven through the wire endpoints on real Cyclone DDS over loopback.
 // Each test has its own domain (140..164) and a partition unique to its process. Waits are
-// bounded and event-driven (reply / status waitsets, Server::wait_until); nothing sleeps.
+// bounded and event-driven (reply / status waitsets, Server::wait_until); nothing sleeps but the
+// client that is slow on purpose.
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -8,6 +9,7 @@
 
 #include <algorithm>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "rstar/core/planner.hpp"
@@ -248,14 +250,15 @@ TEST(Server, AShortTimeoutTimesOutWhilePlanning) {
   ASSERT_TRUE(h.server.wait_until([](const ServerCounters& c) { return c.in_flight == 1; }, kWait));
   h.client.cancel(1);
   ASSERT_TRUE(h.client.reply_to(1));
-  // A second's budget: well past the conversion of its grid, far short of the search (seconds).
+  // 300 ms: well past the conversion of its grid (milliseconds), far short of the search (about a
+  // second on a quiet machine, release build; a budget of 1000 ms was once met by the search).
   wire::PlanRequestMsg request = test::slow_request(2);
-  request.timeout_ms = 1000;
+  request.timeout_ms = 300;
   h.client.send(request);
   const auto reply = h.client.reply_to(2);
   ASSERT_TRUE(reply);
   EXPECT_EQ(reply->status, StatusCode::timeout) << reply->message;
-  EXPECT_THAT(reply->message, HasSubstr("deadline of 1000 ms reached"));
+  EXPECT_THAT(reply->message, HasSubstr("deadline of 300 ms reached"));
   EXPECT_THAT(reply->message, HasSubstr("of planning"));
   EXPECT_GT(reply->telemetry.expansions, 0u);
   EXPECT_TRUE(reply->path.empty());
@@ -347,6 +350,32 @@ TEST(Server, ACancelThatOvertakesItsRequestStillCancelsIt) {
   ASSERT_TRUE(reply);
   EXPECT_EQ(reply->status, StatusCode::cancelled);
   EXPECT_THAT(reply->message, HasSubstr("before the server received it"));
+}
+
+// A client that stops taking its replies for a while fills its reader and then the server's reply
+// writer; the server's writes time out (the QoS blocks 1 s) and are tried again, so that once the
+// client reads again every reply arrives, each once. (Replies whose write timed out used to be
+// dropped: the flood test lost a few under load.)
+TEST(Server, RepliesWaitForAClientThatFallsBehindRatherThanGetLost) {
+  Harness h(kDomain + 16);
+  ASSERT_TRUE(h.connected);
+  // Start outside the grid: answered at intake, so the replies come as fast as the server writes.
+  // The client's reply reader holds 32: the 33rd reply blocks the server, which then leaves the
+  // rest in its request reader (room for 32 more), so the client's own writes never block.
+  constexpr std::uint64_t kRequests = 50;
+  for (std::uint64_t id = 1; id <= kRequests; ++id) {
+    wire::PlanRequestMsg r = test::quick_request(id);
+    r.start = {-1, 0};
+    h.client.send(r);
+  }
+  // Not reading for 3 s: three times the writer's blocking time.
+  std::this_thread::sleep_for(3s);
+  ASSERT_TRUE(h.client.await_replies(kRequests));
+  const auto counts = h.client.reply_counts();
+  ASSERT_EQ(counts.size(), kRequests);
+  for (const auto& [id, n] : counts)
+    EXPECT_EQ(n, 1) << "request " << id;
+  EXPECT_EQ(h.server.counters().reply_failures, 0u);
 }
 
 TEST(Server, EachInvalidInputGetsItsOwnStatus) {
