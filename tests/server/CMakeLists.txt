@@ -20,3 +20,13 @@ target_compile_definitions(server_flood_test PRIVATE
 if(RSTAR_SANITIZE)
   target_compile_definitions(server_flood_test PRIVATE RSTAR_SANITIZED)
 endif()
+
+# Raw garbage CDR on the request topic at volume against the binary (domain 175).
+rstar_add_test(server_garbage_test test_garbage.cpp ../wire/tsan_suppressions.cpp
+  LIBS rstar::server rstar_wire_internal GTest::gmock Threads::Threads)
+add_dependencies(server_garbage_test rstar-server)
+target_compile_definitions(server_garbage_test PRIVATE
+  RSTAR_SERVER_BINARY="$<TARGET_FILE:rstar-server>")
+if(RSTAR_SANITIZE)
+  target_compile_definitions(server_garbage_test PRIVATE RSTAR_SANITIZED)
+endif()
