@@ -358,10 +358,11 @@ Hosts::Hosts(HostsOptions options) : options_(std::move(options)) {
                 "    <General>\n"
                 "      <Interfaces><NetworkInterface name=\"eth0\" /></Interfaces>\n"
                 "      <AllowMulticast>true</AllowMulticast>\n"
-                "    </General>\n"
+             << options_.cyclone_general
+             << "\n    </General>\n"
                 "    <Internal>\n"
                 "      <SocketReceiveBufferSize min=\"default\" max=\"4MB\" />\n"
-                "    </Internal>\n"
+             << options_.cyclone_internal << "\n    </Internal>\n"
              << options_.cyclone_extra << "\n  </Domain>\n</CycloneDDS>\n";
       if (!config) throw std::runtime_error("cannot write " + h.config_path);
       hosts_.emplace(name, std::move(h));

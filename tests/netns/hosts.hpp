@@ -68,7 +68,9 @@ struct HostsOptions {
   std::vector<std::string> faulty;  // hosts whose leg gets loss and delay (set_faults)
   LinkFaults faults;                // the faulty legs' faults at the start
   std::uint64_t seed = 1;           // of the emulator's loss
-  std::string cyclone_extra;        // XML put inside <Domain> of every host's configuration
+  std::string cyclone_general;      // XML put inside <General> of every host's configuration
+  std::string cyclone_internal;     // XML put inside <Internal>
+  std::string cyclone_extra;        // XML put inside <Domain>
   bool force_emulator = false;      // use the emulator even where netem exists
 };
 
