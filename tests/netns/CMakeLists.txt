@@ -17,3 +17,4 @@ endfunction()
 
 rstar_add_netns_test(netns_multihost_test test_multihost.cpp)
 rstar_add_netns_test(netns_link_emulator_test test_link_emulator.cpp)
+rstar_add_netns_test(netns_net_faults_test test_net_faults.cpp)
