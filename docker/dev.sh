@@ -143,6 +143,8 @@ test_all() {
   fi
   format_check
   build_release
+  # tests/netns makes hosts from network namespaces (iproute2, a bridge, veth and TAP devices):
+  # it needs root, which CI has; with CI set, a machine that cannot make them fails those tests.
   run_tests build/release
   configure_build build/asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRSTAR_WERROR=ON \
     -DRSTAR_SANITIZE=address,undefined -DRSTAR_BUILD_BENCHMARKS=OFF -DRSTAR_NATIVE=OFF

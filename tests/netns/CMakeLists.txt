@@ -13,6 +13,9 @@ function(rstar_add_netns_test name)
   target_compile_definitions(${name} PRIVATE
     RSTAR_SERVER_BINARY="$<TARGET_FILE:rstar-server>"
     RSTAR_CLIENT_BINARY="$<TARGET_FILE:rstar-client>")
+  if(RSTAR_SANITIZE)
+    target_compile_definitions(${name} PRIVATE RSTAR_SANITIZED)
+  endif()
 endfunction()
 
 rstar_add_netns_test(netns_multihost_test test_multihost.cpp)

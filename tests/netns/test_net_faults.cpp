@@ -28,7 +28,11 @@ using test::kPatience;
 
 int requests_per_condition() {
   if (const char* v = std::getenv("RSTAR_NETFAULTS_REQUESTS")) return std::stoi(v);
+#ifdef RSTAR_SANITIZED
+  return 4;
+#else
   return 12;
+#endif
 }
 
 struct Condition {
@@ -109,7 +113,12 @@ TEST(NetFaults, LargeInlineGridsArriveUnderDelayAndLoss) {
   auto server = hosts.spawn("a", test::server_args("faults-a-" + std::to_string(::getpid())));
 
   // The largest grid a default server takes: --max-cells 16,777,216 = 4096 x 4096 (16 MiB inline).
+  // Under a sanitizer the client and server run 3-15x slower; there a quarter of it.
+#ifdef RSTAR_SANITIZED
+  constexpr int kLargest = 2048;
+#else
   constexpr int kLargest = 4096;
+#endif
   const int n = requests_per_condition();
   std::printf(
       "net faults (%s): link of host c; server in a; A* across rect testbed grids, inline\n",
@@ -126,9 +135,6 @@ TEST(NetFaults, LargeInlineGridsArriveUnderDelayAndLoss) {
       const Figures f = run_load(hosts, side, count, in_flight);
       EXPECT_TRUE(f.all_ok) << c.name << ", " << side << "x" << side << ": " << f.failure
                             << "\nserver: " << server->err();
-      if (!options.cyclone_general.empty() || !options.cyclone_internal.empty())
-        std::printf("Cyclone: <General>%s</General> <Internal>%s</Internal>\n",
-                    options.cyclone_general.c_str(), options.cyclone_internal.c_str());
       std::printf("%-28s %-14s %5d %10.1f %10.1f %10.1f %9.2f %9.2f\n", c.name,
                   (std::to_string(side) + "x" + std::to_string(side)).c_str(), count, f.p50_ms,
                   f.p99_ms, f.max_ms, f.per_s, f.mb_per_s);
