@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 #include <signal.h>
 
+#include <cstdio>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -91,13 +92,25 @@ TEST(MultiHost, ServersInTwoHostsServeAClientInAThirdAndSurviveLosingOne) {
       << "servers seen from c: " << seen.size() << "\nserver a: " << server_a->err()
       << "\nserver b: " << server_b->err();
 
-  // A plan from c (one 501x501 testbed grid inline) succeeds.
+  // `rstar-client plan` from c (a 501x501 testbed grid inline) succeeds, answered by a or b.
+  const std::string map = "/tmp/" + hosts.netns("c") + "-rect.map";
+  const RunResult made = hosts.run(
+      "c", {RSTAR_CLIENT_BINARY, "generate", "--type", "rect", "--seed", "7", "--out", map},
+      kPatience);
+  ASSERT_EQ(made.exit_code, 0) << made.out << made.err;
   const RunResult plan = hosts.run(
       "c",
-      {RSTAR_CLIENT_BINARY, "load", "--domain", kDomain, "--testbed", "rect", "--testbed-count",
-       "1", "-n", "1", "-c", "1", "-q", "-f", "json", "--server-wait-ms", "60000"},
+      {RSTAR_CLIENT_BINARY, "plan", "--domain", kDomain, "--map", map, "--start", "0,250", "--goal",
+       "500,250", "--format", "json", "--log-level", "debug", "--server-wait-ms", "60000"},
       kPatience);
+  std::remove(map.c_str());
   ASSERT_EQ(plan.exit_code, 0) << plan.out << plan.err;
+  const json planned = json::parse(plan.out, nullptr, /*allow_exceptions=*/false);
+  EXPECT_EQ(planned.value("status", ""), "ok") << plan.out;
+  // The client's debug log names the server whose reply it kept.
+  EXPECT_TRUE(plan.err.find("from '" + id_a + "'") != std::string::npos ||
+              plan.err.find("from '" + id_b + "'") != std::string::npos)
+      << plan.err;
 
   // Load from c: every request answered ok, each reply from a server in a or b. The grids travel
   // inline: with --map-ref and two servers that both plan, a server that has not yet received the
