@@ -104,6 +104,7 @@ TEST(MultiHost, ServersInTwoHostsServeAClientInAThirdAndSurviveLosingOne) {
        "500,250", "--format", "json", "--log-level", "debug", "--server-wait-ms", "60000"},
       kPatience);
   std::remove(map.c_str());
+  std::remove((map + ".scen").c_str());  // generate writes the task beside the map
   ASSERT_EQ(plan.exit_code, 0) << plan.out << plan.err;
   const json planned = json::parse(plan.out, nullptr, /*allow_exceptions=*/false);
   EXPECT_EQ(planned.value("status", ""), "ok") << plan.out;
