@@ -54,7 +54,7 @@ T parse_number(const std::map<std::string, std::string>& a, const std::string& k
 }
 
 std::optional<client::Status> parse_client_status(const std::string& text) {
-  for (int i = 0; i <= static_cast<int>(client::Status::lost); ++i) {
+  for (int i = 0; i <= static_cast<int>(client::Status::server_lost); ++i) {
     const auto s = static_cast<client::Status>(i);
     if (client::to_string(s) == text) return s;
   }

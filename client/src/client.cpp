@@ -46,6 +46,9 @@ constexpr std::size_t kTakeBatch = 64;
 /// Longer timeouts are cut to this, so that deadlines stay far from the clock's limits.
 constexpr std::chrono::milliseconds kLongestTimeout = std::chrono::hours(24 * 365);
 constexpr std::intptr_t kStatusToken = 2;
+/// With several servers matched on the common partitions and no status seen yet, a request waits
+/// this long for one before it goes to all of them (servers older than scale-out publish none).
+constexpr auto kStatusGrace = 1s;
 constexpr std::intptr_t kWakeToken = 3;
 
 struct Pending {
@@ -54,8 +57,12 @@ struct Pending {
   Clock::time_point deadline;
   /// Written to DDS (or being written). A request expires as lost once sent, no_server before.
   bool sent = false;
-  /// The message, while no server is matched yet.
-  std::optional<wire::PlanRequestMsg> unsent;
+  /// The message, kept for a re-send to another server.
+  std::shared_ptr<const wire::PlanRequestMsg> msg;
+  /// The server it was sent to; empty: the common partitions (or not sent yet).
+  std::string server;
+  /// Re-sends to another server after the one it was sent to went away.
+  std::uint32_t failovers = 0;
   /// What was asked, for the telemetry of a request refused before any search.
   std::uint64_t seed = 0;
   double weight = 0;
@@ -87,8 +94,8 @@ struct Client::Impl {
   Impl(Participant shared, ClientOptions opts)
       : participant(std::move(shared)),
         options(std::move(opts)),
-        requests(dds(), where()),
-        id(requests.guid()),
+        requests(std::make_shared<wire::RequestWriter>(dds(), where())),
+        id(requests->guid()),
         replies(dds(), replies_for(id)),
         cancels(dds(), where()),
         statuses(dds(), where()),
@@ -143,7 +150,60 @@ struct Client::Impl {
     return o;
   }
 
-  bool has_server() const { return requests.matched() > 0 && replies.matched() > 0; }
+  /// A live server the client has a route to: its status, its own partition and a writer there.
+  struct Route {
+    std::shared_ptr<wire::RequestWriter> writer;
+    ServerInfo info;
+    /// This client's requests sent there and not yet completed.
+    std::size_t outstanding = 0;
+  };
+
+  /// Picks where a registered request goes now and records it in `p` (under `mutex`): the least
+  /// loaded live server with a matched writer, or (allow_common, no route known) the common
+  /// partitions. nullptr: nowhere yet.
+  /// `can_reply`: the reply reader matches a server (asked before taking the lock, because the
+  /// reader's listener takes the lock).
+  std::shared_ptr<wire::RequestWriter> route_for(Pending& p, Clock::time_point now,
+                                                 bool allow_common, bool can_reply) {
+    if (!can_reply) return nullptr;
+    if (options.choose_server) {
+      std::vector<std::pair<const std::string*, Route*>> best;
+      double best_load = 0;
+      for (auto& [server_id, route] : routes) {
+        if (route.writer->matched() == 0) continue;
+        const double load =
+            static_cast<double>(route.info.queue_depth + route.info.in_flight + route.outstanding) /
+            std::max<std::uint32_t>(route.info.workers, 1);
+        if (best.empty() || load < best_load - 1e-9) {
+          best.clear();
+          best_load = load;
+        }
+        if (load <= best_load + 1e-9) best.emplace_back(&server_id, &route);
+      }
+      if (!best.empty()) {
+        // Equals in turn (by id: routes is ordered), so a burst between two statuses spreads.
+        const auto& [server_id, route] = best[turn++ % best.size()];
+        p.server = *server_id;
+        ++route->outstanding;
+        return route->writer;
+      }
+    }
+    p.server.clear();
+    if (!allow_common || (options.choose_server && !routes.empty())) return nullptr;
+    const std::uint32_t matched = requests->matched();
+    if (matched == 0) return nullptr;
+    if (options.choose_server && matched > 1 && now - p.submitted < kStatusGrace) return nullptr;
+    return requests;
+  }
+
+  /// The request no longer counts against its server's load (under `mutex`).
+  void leave_route(Pending& p) {
+    if (p.server.empty()) return;
+    if (const auto it = routes.find(p.server); it != routes.end() && it->second.outstanding > 0) {
+      --it->second.outstanding;
+    }
+    p.server.clear();
+  }
 
   // ---- Submitting -----------------------------------------------------------------------------
 
@@ -166,19 +226,19 @@ struct Client::Impl {
       return ready(std::move(r));
     }
     // Throws std::invalid_argument for a cost model the wire cannot carry.
-    wire::PlanRequestMsg msg =
-        wire::to_request(request.query, detail::to_wire_grid(request.grid), 0, planning_ms);
-    msg.client_id = id;
+    auto msg = std::make_shared<wire::PlanRequestMsg>(
+        wire::to_request(request.query, detail::to_wire_grid(request.grid), 0, planning_ms));
+    msg->client_id = id;
 
-    const bool send_now = has_server();
     Pending p;
     p.submitted = submitted;
     p.deadline = submitted + timeout;
-    p.sent = send_now;
     p.seed = request.query.seed;
     p.weight = request.query.weight;
     std::future<Result> future = p.promise.get_future();
     bool need_wake = false;
+    std::shared_ptr<wire::RequestWriter> writer;
+    const bool can_reply = replies.matched() > 0;
     {
       std::lock_guard lock(mutex);
       if (stopping) throw std::logic_error("plan on a client being destroyed");
@@ -193,9 +253,11 @@ struct Client::Impl {
           request_id = next_id.fetch_add(1, std::memory_order_relaxed);
         } while (pending.contains(request_id));
       }
-      msg.request_id = request_id;
-      if (!send_now) {
-        p.unsent = std::move(msg);
+      msg->request_id = request_id;
+      p.msg = msg;
+      writer = route_for(p, submitted, true, can_reply);
+      p.sent = writer != nullptr;
+      if (!p.sent) {
         ++unsent;
         need_wake = true;
       }
@@ -204,14 +266,14 @@ struct Client::Impl {
       pending.emplace(request_id, std::move(p));
     }
     if (need_wake) wake.trigger();
-    if (send_now) send(msg);
+    if (writer) send(*writer, *msg);
     return future;
   }
 
   /// Writes a registered request; a write DDS refuses completes it at once.
-  void send(const wire::PlanRequestMsg& msg) {
+  void send(wire::RequestWriter& writer, const wire::PlanRequestMsg& msg) {
     try {
-      requests.write(msg);
+      writer.write(msg);
     } catch (const wire::dds::Error& e) {
       if (e.code() == wire::dds::Error::kTimeout) {
         fail(msg.request_id, Status::busy,
@@ -238,6 +300,7 @@ struct Client::Impl {
         pending.erase(it);
         deadlines.erase({unsent_entry->deadline, request_id});
         --unsent;
+        leave_route(*unsent_entry);
       }
     }
     if (!unsent_entry) {
@@ -270,7 +333,8 @@ struct Client::Impl {
     Pending p = std::move(it->second);
     pending.erase(it);
     deadlines.erase({p.deadline, request_id});
-    if (p.unsent) --unsent;
+    if (!p.sent) --unsent;
+    leave_route(p);
     return p;
   }
 
@@ -279,6 +343,7 @@ struct Client::Impl {
     if (!p) return false;
     r.request_id = request_id;
     r.latency = since(p->submitted, now);
+    r.failovers = p->failovers;
     if (refused_before_search(r.status)) {
       r.telemetry.seed = p->seed;
       r.telemetry.weight = p->weight;
@@ -350,19 +415,78 @@ struct Client::Impl {
   void take_statuses() {
     std::vector<wire::Received<wire::ServerStatusMsg>> got;
     while (statuses.take(got, kTakeBatch) > 0) {
+      // Writers for servers not routed yet, made outside the lock (they are DDS entities).
+      std::map<std::string, std::shared_ptr<wire::RequestWriter>> made;
+      if (options.choose_server) {
+        std::set<std::string> known;
+        {
+          std::lock_guard lock(mutex);
+          for (const auto& [server_id, route] : routes)
+            known.insert(server_id);
+        }
+        for (const auto& s : got) {
+          if (!s.alive || !s.problem.ok() || s.msg.partition.empty()) continue;
+          if (known.contains(s.msg.server_id) || made.contains(s.msg.server_id)) continue;
+          wire::EndpointOptions o;
+          o.partitions = {s.msg.partition};
+          made.emplace(s.msg.server_id, std::make_shared<wire::RequestWriter>(dds(), o));
+        }
+      }
+      std::vector<std::string> gone;
       {
         std::lock_guard lock(mutex);
         for (const auto& s : got) {
+          const std::string& server_id = s.msg.server_id;
           if (!s.alive) {
-            servers.erase(s.msg.server_id);
+            servers.erase(server_id);
+            if (routes.erase(server_id) != 0) gone.push_back(server_id);
           } else if (s.problem.ok()) {
-            servers[s.msg.server_id] = detail::to_server_info(s.msg, s.source_time_ns);
+            ServerInfo info = detail::to_server_info(s.msg, s.source_time_ns);
+            if (const auto r = routes.find(server_id); r != routes.end()) {
+              r->second.info = info;
+            } else if (const auto m = made.find(server_id); m != made.end()) {
+              routes.emplace(server_id, Route{m->second, info, 0});
+            }
+            servers[server_id] = std::move(info);
           }
         }
       }
       servers_changed.notify_all();
+      if (!gone.empty()) fail_over(gone, Clock::now());
       got.clear();
     }
+  }
+
+  /// Requests outstanding on servers that went away: re-sent (same ids) to another live server
+  /// while their deadline allows, else ended server_lost.
+  void fail_over(const std::vector<std::string>& gone, Clock::time_point now) {
+    std::vector<std::pair<std::shared_ptr<wire::RequestWriter>,
+                          std::shared_ptr<const wire::PlanRequestMsg>>>
+        resend;
+    std::vector<std::uint64_t> lost_ids;
+    const bool can_reply = replies.matched() > 0;
+    {
+      std::lock_guard lock(mutex);
+      for (auto& [request_id, p] : pending) {
+        if (!p.sent || p.server.empty()) continue;
+        if (std::find(gone.begin(), gone.end(), p.server) == gone.end()) continue;
+        p.server.clear();  // its route is gone already
+        std::shared_ptr<wire::RequestWriter> writer;
+        if (p.deadline > now) writer = route_for(p, now, false, can_reply);
+        if (writer) {
+          ++p.failovers;
+          resend.emplace_back(std::move(writer), p.msg);
+        } else {
+          lost_ids.push_back(request_id);
+        }
+      }
+    }
+    for (const std::uint64_t request_id : lost_ids) {
+      fail(request_id, Status::server_lost,
+           "the server it was sent to went away and no other live server could take it");
+    }
+    for (const auto& [writer, msg] : resend)
+      send(*writer, *msg);
   }
 
   void expire(Clock::time_point now) {
@@ -374,7 +498,8 @@ struct Client::Impl {
         deadlines.erase(deadlines.begin());
         const auto it = pending.find(request_id);
         if (it == pending.end()) continue;
-        if (it->second.unsent) --unsent;
+        if (!it->second.sent) --unsent;
+        leave_route(it->second);
         due.emplace_back(request_id, std::move(it->second));
         pending.erase(it);
       }
@@ -399,21 +524,25 @@ struct Client::Impl {
   }
 
   void flush_unsent() {
-    if (!has_server()) return;
-    std::vector<wire::PlanRequestMsg> now_sendable;
+    std::vector<std::pair<std::shared_ptr<wire::RequestWriter>,
+                          std::shared_ptr<const wire::PlanRequestMsg>>>
+        now_sendable;
+    const bool can_reply = replies.matched() > 0;
     {
       std::lock_guard lock(mutex);
       if (unsent == 0) return;
+      const auto now = Clock::now();
       for (auto& [request_id, p] : pending) {
-        if (!p.unsent) continue;
-        now_sendable.push_back(std::move(*p.unsent));
-        p.unsent.reset();
+        if (p.sent) continue;
+        auto writer = route_for(p, now, true, can_reply);
+        if (!writer) continue;
         p.sent = true;
+        --unsent;
+        now_sendable.emplace_back(std::move(writer), p.msg);
       }
-      unsent = 0;
     }
-    for (const auto& msg : now_sendable)
-      send(msg);
+    for (const auto& [writer, msg] : now_sendable)
+      send(*writer, *msg);
   }
 
   std::string partitions_text() const {
@@ -428,7 +557,8 @@ struct Client::Impl {
   // dispatcher starts last.
   Participant participant;
   ClientOptions options;
-  wire::RequestWriter requests;
+  /// On the common partitions; its GUID is the client id, whichever writer sends a request.
+  std::shared_ptr<wire::RequestWriter> requests;
   wire::Guid id;  ///< this client's id: its request writer's GUID
   wire::ReplyReader replies;
   wire::CancelWriter cancels;
@@ -446,6 +576,9 @@ struct Client::Impl {
   /// When the dispatcher means to wake next: a request due earlier must wake it.
   Clock::time_point planned_wake = Clock::time_point::min();
   std::map<std::string, ServerInfo> servers;
+  /// The live servers with a partition of their own, by id.
+  std::map<std::string, Route> routes;
+  std::uint64_t turn = 0;
   bool stopping = false;
   std::atomic<std::uint64_t> next_id{1};
   std::atomic<std::uint64_t> dropped{0};
@@ -508,13 +641,13 @@ void Client::withdraw_map(const std::string& id) {
 
 bool Client::wait_for_server(std::chrono::milliseconds timeout) {
   const auto deadline = Clock::now() + timeout;
-  if (!impl_->requests.wait_for_readers(1, timeout)) return false;
+  if (!impl_->requests->wait_for_readers(1, timeout)) return false;
   const auto left = std::max(Clock::duration::zero(), deadline - Clock::now());
   return impl_->replies.wait_for_writers(1, left);
 }
 
 std::size_t Client::matched_servers() const {
-  return std::min(impl_->requests.matched(), impl_->replies.matched());
+  return std::min(impl_->requests->matched(), impl_->replies.matched());
 }
 
 std::vector<ServerInfo> Client::servers(std::chrono::milliseconds settle) {

@@ -20,7 +20,8 @@ constexpr std::string_view kStatusNames[] = {"ok",
                                              "malformed",
                                              "internal",
                                              "no_server",
-                                             "lost"};
+                                             "lost",
+                                             "server_lost"};
 
 // The wire's codes and the client's first thirteen statuses agree value for value.
 static_assert(static_cast<int>(Status::ok) == static_cast<int>(wire::StatusCode::ok));
@@ -30,7 +31,7 @@ static_assert(static_cast<int>(Status::busy) == static_cast<int>(wire::StatusCod
 static_assert(static_cast<int>(Status::unknown_map) ==
               static_cast<int>(wire::StatusCode::unknown_map));
 static_assert(static_cast<int>(Status::internal) == static_cast<int>(wire::StatusCode::internal));
-static_assert(std::size(kStatusNames) == static_cast<std::size_t>(Status::lost) + 1);
+static_assert(std::size(kStatusNames) == static_cast<std::size_t>(Status::server_lost) + 1);
 
 }  // namespace
 
@@ -46,7 +47,7 @@ std::optional<core::Status> to_core(Status status) {
 
 bool is_retryable(Status status) {
   return status == Status::busy || status == Status::shutting_down || status == Status::no_server ||
-         status == Status::lost;
+         status == Status::lost || status == Status::server_lost;
 }
 
 OccupancyGrid to_occupancy(const core::Grid& grid) {
@@ -166,6 +167,9 @@ ServerInfo to_server_info(const wire::ServerStatusMsg& s, std::int64_t source_ti
   info.latency_p99_us = s.latency_p99_us;
   info.max_cells = s.max_cells;
   info.max_path_cells = s.max_path_cells;
+  info.partition = s.partition;
+  info.clients = s.clients;
+  info.duplicates = s.duplicates;
   info.updated_ns = source_time_ns;
   return info;
 }

@@ -241,6 +241,9 @@ void to_c(const ServerStatusMsg& msg, rstar_ServerStatus& out) {
   out.latency_p99_us = msg.latency_p99_us;
   out.max_cells = msg.max_cells;
   out.max_path_cells = msg.max_path_cells;
+  copy_string(out.partition, msg.partition, "partition");
+  out.clients = msg.clients;
+  out.duplicates = msg.duplicates;
 }
 
 // ---- C to messages ------------------------------------------------------------------------------
@@ -382,6 +385,9 @@ Validation from_c(const rstar_ServerStatus& in, ServerStatusMsg& out) {
   out.latency_p99_us = in.latency_p99_us;
   out.max_cells = in.max_cells;
   out.max_path_cells = in.max_path_cells;
+  out.partition = read_string(in.partition);
+  out.clients = in.clients;
+  out.duplicates = in.duplicates;
   return {};
 }
 

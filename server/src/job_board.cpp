@@ -148,6 +148,30 @@ bool JobBoard::contains(const JobKey& key) const {
                                            [&](const JobPtr& j) { return j->key == key; });
 }
 
+std::size_t JobBoard::clients() const {
+  std::lock_guard lock(mutex_);
+  std::size_t n = queues_.size();
+  const wire::Guid* last = nullptr;
+  for (const auto& [key, job] : running_) {  // ordered by client id first
+    if (last != nullptr && *last == key.client_id) continue;
+    last = &key.client_id;
+    if (!queues_.contains(key.client_id)) ++n;
+  }
+  return n;
+}
+
+std::vector<JobPtr> JobBoard::take_client(const wire::Guid& client) {
+  std::lock_guard lock(mutex_);
+  std::vector<JobPtr> taken;
+  const auto q = queues_.find(client);
+  if (q == queues_.end()) return taken;
+  taken.assign(q->second.begin(), q->second.end());
+  depth_ -= taken.size();
+  queues_.erase(q);
+  rotation_.remove(client);
+  return taken;
+}
+
 bool JobBoard::full() const {
   std::lock_guard lock(mutex_);
   return depth_ >= capacity_;

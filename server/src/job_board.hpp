@@ -57,6 +57,10 @@ class JobBoard {
   void pause(bool paused);
 
   bool contains(const JobKey& key) const;
+  /// Clients with a job queued or running: the server's per-client state.
+  std::size_t clients() const;
+  /// Removes and returns every queued job of `client` (running ones are left to finish).
+  std::vector<JobPtr> take_client(const wire::Guid& client);
   bool full() const;
   std::size_t depth() const;
   std::size_t in_flight() const;

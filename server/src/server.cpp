@@ -123,6 +123,10 @@ std::string default_server_id() {
   return host_name().substr(0, wire::kMaxNameLength - pid.size()) + pid;
 }
 
+std::string server_partition(const std::string& server_id) {
+  return "rstar.server." + server_id;
+}
+
 const char* version() {
   return RSTAR_VERSION;
 }
@@ -140,6 +144,7 @@ class Server::Impl {
     if (options_.workers == 0) options_.workers = usable_cores();
     if (options_.server_id.empty()) options_.server_id = default_server_id();
     host_ = host_name().substr(0, wire::kMaxHostLength);
+    own_partition_ = server_partition(options_.server_id);
   }
 
   ~Impl() {
@@ -191,6 +196,7 @@ class Server::Impl {
   ServerOptions options_;
   wire::Limits limits_;
   std::string host_;
+  std::string own_partition_;
 
   // DDS entities; the participant first so it is deleted last.
   std::optional<wire::dds::Participant> participant_;
@@ -227,7 +233,7 @@ class Server::Impl {
 
   struct Counters {
     std::atomic<std::uint64_t> received{0}, replied{0}, served{0}, ok{0}, rejected{0}, busy{0},
-        cancelled{0}, timed_out{0}, internal{0}, reply_failures{0}, cancels{0};
+        cancelled{0}, timed_out{0}, internal{0}, reply_failures{0}, cancels{0}, duplicates{0};
   } counters_;
   // For the periodic summary (DDS thread only).
   Clock::time_point last_summary_{};
@@ -249,7 +255,12 @@ void Server::Impl::start() {
   status_.emplace(*participant_, where);
   map_reader_.emplace(*participant_, where);
   cancels_.emplace(*participant_, where);
-  requests_.emplace(*participant_, where);
+  // Requests are read on the configured partitions (a client that chose no server reaches every
+  // server there) and on this server's own, where a client that chose it reaches it alone.
+  wire::EndpointOptions intake = where;
+  if (intake.partitions.empty()) intake.partitions.emplace_back();  // the default partition ""
+  intake.partitions.push_back(own_partition_);
+  requests_.emplace(*participant_, intake);
   wake_.emplace(*participant_);
 
   // Maps already published (transient-local) are held before the first request is looked at.
@@ -315,6 +326,8 @@ ServerCounters Server::Impl::counters() const {
   c.internal = counters_.internal.load();
   c.reply_failures = counters_.reply_failures.load();
   c.cancels = counters_.cancels.load();
+  c.duplicates = counters_.duplicates.load();
+  c.clients = board_.clients();
   c.maps = maps_.size();
   c.queue_depth = board_.depth();
   c.in_flight = board_.in_flight();
@@ -500,12 +513,13 @@ void Server::Impl::handle_request(const wire::Received<wire::PlanRequestMsg>& sa
   }
   const auto now = Clock::now();
   if (board_.contains(key)) {
-    return reject(key,
-                  Validation::fail(StatusCode::malformed,
-                                   "request id " + std::to_string(msg.request_id) +
-                                       " is already queued or running for this client; request "
-                                       "ids must be unique per client"),
-                  algorithm);
+    // Idempotence: the same request again (a client's re-send, a failover that raced its
+    // server's reply) is neither planned again nor answered twice; the one held answers it.
+    counters_.duplicates.fetch_add(1);
+    changed();
+    spdlog::debug("request {}:{} {} -> ignored: already queued or running", short_id(key.client_id),
+                  key.request_id, algorithm);
+    return;
   }
   if (tombstones_.consume(key, now)) {
     wire::PlanReplyMsg reply = wire::to_reply(
@@ -553,9 +567,9 @@ void Server::Impl::handle_request(const wire::Received<wire::PlanRequestMsg>& sa
     case JobBoard::Push::full:  // not reached (see above), answered all the same
       counters_.busy.fetch_add(1);
       return reject(key, Validation::fail(StatusCode::busy, "queue full; retry later"), algorithm);
-    case JobBoard::Push::duplicate:
-      return reject(key, Validation::fail(StatusCode::malformed, "duplicate request id"),
-                    algorithm);
+    case JobBoard::Push::duplicate:  // not reached (see above), ignored all the same
+      counters_.duplicates.fetch_add(1);
+      return;
     case JobBoard::Push::closed:
       return reject(key, Validation::fail(StatusCode::shutting_down, "server is shutting down"),
                     algorithm);
@@ -648,6 +662,9 @@ void Server::Impl::publish_status() {
   st.latency_p99_us = lat.p99_us;
   st.max_cells = options_.max_cells;
   st.max_path_cells = options_.max_path_cells;
+  st.partition = own_partition_;
+  st.clients = static_cast<std::uint32_t>(board_.clients());
+  st.duplicates = counters_.duplicates.load();
   status_->write(st);
 }
 

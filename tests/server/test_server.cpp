@@ -419,18 +419,35 @@ TEST(Server, EachInvalidInputGetsItsOwnStatus) {
   EXPECT_EQ(h.server.counters().rejected, cases.size() - 1);  // the long path was planned
 }
 
-TEST(Server, ADuplicateRequestIdIsRefusedAndTheFirstStillAnswered) {
+TEST(Server, ADuplicateOfAHeldRequestIsPlannedOnceAndAnsweredOnce) {
   Harness h(kDomain + 11);
   ASSERT_TRUE(h.connected);
   h.server.pause_workers(true);
   h.client.send(test::quick_request(5));
-  h.client.send(test::quick_request(5));
-  ASSERT_TRUE(h.client.await_replies(1));
-  EXPECT_EQ(h.client.replies()[0].status, StatusCode::malformed);
-  EXPECT_THAT(h.client.replies()[0].message, HasSubstr("already queued or running"));
+  h.client.send(test::quick_request(5));  // the same client and request id: a re-send
+  ASSERT_TRUE(
+      h.server.wait_until([](const ServerCounters& c) { return c.duplicates == 1; }, kWait));
+  EXPECT_EQ(h.server.counters().queue_depth, 1u);
+  EXPECT_EQ(h.server.counters().clients, 1u);
   h.server.pause_workers(false);
+  ASSERT_TRUE(h.client.await_replies(1));
+  EXPECT_EQ(h.client.replies()[0].status, StatusCode::ok);
+  // A later request's reply comes after any second reply to 5 would have: there is none.
+  h.client.send(test::quick_request(6));
   ASSERT_TRUE(h.client.await_replies(2));
-  EXPECT_EQ(h.client.replies()[1].status, StatusCode::ok);
+  EXPECT_EQ(h.client.replies()[1].request_id, 6u);
+  ASSERT_TRUE(h.server.wait_until(
+      [](const ServerCounters& c) { return c.replied == 2 && c.clients == 0; }, kWait));
+  const ServerCounters c = h.server.counters();
+  EXPECT_EQ(c.received, 3u);
+  EXPECT_EQ(c.served, 2u);
+  EXPECT_EQ(c.replied, 2u);
+  EXPECT_EQ(c.duplicates, 1u);
+  EXPECT_EQ(c.clients, 0u);
+  // Once answered, the id is free again: the same ids later are a new request, answered anew.
+  h.client.send(test::quick_request(5));
+  ASSERT_TRUE(h.client.await_replies(3));
+  EXPECT_EQ(h.client.replies()[2].request_id, 5u);
 }
 
 TEST(Server, StopAnswersQueuedShuttingDownAndStopsRunningAfterTheGrace) {

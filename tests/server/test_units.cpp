@@ -177,6 +177,27 @@ TEST(JobBoard, IsBoundedAndRefusesDuplicates) {
   EXPECT_EQ(board.in_flight(), 0u);
 }
 
+TEST(JobBoard, CountsClientsAndTakesOneClientsQueuedJobs) {
+  JobBoard board(8);
+  board.push(job(1, 1));
+  board.push(job(1, 2));
+  board.push(job(2, 1));
+  EXPECT_EQ(board.clients(), 2u);
+  const JobPtr running = board.pop();  // client 1's first
+  board.push(job(3, 1));
+  EXPECT_EQ(board.clients(), 3u);
+  const std::vector<JobPtr> taken = board.take_client(wire::Guid{1});
+  ASSERT_EQ(taken.size(), 1u);
+  EXPECT_EQ(taken[0]->key.request_id, 2u);
+  EXPECT_EQ(board.depth(), 2u);
+  EXPECT_EQ(board.clients(), 3u);  // its running job is still held
+  board.finish(*running);
+  EXPECT_EQ(board.clients(), 2u);
+  EXPECT_TRUE(board.take_client(wire::Guid{9}).empty());
+  EXPECT_EQ(board.pop()->key.client_id[0], 2);  // the rotation lost client 1
+  EXPECT_EQ(board.pop()->key.client_id[0], 3);
+}
+
 TEST(JobBoard, TakesFromClientsInRoundRobin) {
   JobBoard board(16);
   for (std::uint64_t id = 1; id <= 4; ++id)

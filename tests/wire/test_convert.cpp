@@ -101,8 +101,9 @@ TEST(ConvertC, MapStatusAndCancelRoundTrip) {
   EXPECT_TRUE(from_c(cm, map_back).ok());
   EXPECT_EQ(map_back, map);
 
-  ServerStatusMsg st{"srv-1", "host.example", 4321, "0.1.0", 4,    2,          64,
-                     3,       1000,           7,    150,     9000, 16'777'216, 1'048'576};
+  ServerStatusMsg st{
+      "srv-1",   "host.example",       4321, "0.1.0", 4, 2, 64, 3, 1000, 7, 150, 9000, 16'777'216,
+      1'048'576, "rstar.server.srv-1", 2,    5};
   rstar_ServerStatus cs{};
   to_c(st, cs);
   ServerStatusMsg st_back;

@@ -43,6 +43,10 @@ struct ClientOptions {
   std::vector<std::string> partitions;
   /// How long plan / plan_async wait for a reply when the call does not say.
   std::chrono::milliseconds default_timeout{30'000};
+  /// Send each request to one server chosen from the ServerStatus topic (see Client). False:
+  /// always send on the common partitions, where every matched server receives it (right with
+  /// exactly one server).
+  bool choose_server = true;
 };
 
 /// One client of the service. Thread-safe: any number of threads may plan at once, and many
@@ -52,9 +56,15 @@ struct ClientOptions {
 /// forgotten: a reply that comes later is dropped. Destroying the client completes every
 /// outstanding request with cancelled (and cancels it on the servers).
 ///
-/// Every matched server receives every request (DDS delivers to all readers of the partition);
-/// the first reply wins and later ones are dropped. Give each server its own partition to address
-/// one.
+/// Choosing a server: each request goes to one live server (its ServerStatus instance alive),
+/// the least loaded by (queue depth + in flight + this client's requests outstanding there) /
+/// workers, equals taken in turn, on that server's own partition (one writer per server, made
+/// when its status appears and deleted when it goes). When that server goes away, every request
+/// outstanding there is re-sent with the same ids to another live server if its deadline has
+/// not passed, else it ends server_lost; the first reply wins and a later one is dropped (counted
+/// by dropped_replies). Until a status is seen (or with choose_server off) a request goes on the
+/// common partitions, where every matched server receives it: right with exactly one server; with
+/// several matched and no status yet the client waits up to a second for one.
 class Client {
  public:
   /// A client with its own participant on options.domain. Throws std::runtime_error when DDS

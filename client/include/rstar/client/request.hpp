@@ -35,13 +35,17 @@ enum class Status : std::uint8_t {
   internal,        ///< a bug in the server or the client; the message says what
   no_server,       ///< no server was reachable before the deadline; nothing was sent
   lost,            ///< sent, but no reply came before the deadline
+  /// the server it was sent to went away (liveliness lost, status disposed) and no other live
+  /// server could take it before the deadline
+  server_lost,
 };
 
-/// "ok", "no_path", ..., "no_server", "lost".
+/// "ok", "no_path", ..., "no_server", "lost", "server_lost".
 std::string_view to_string(Status status);
 /// The planning outcome for the first seven statuses; nullopt for the service's and the client's.
 std::optional<core::Status> to_core(Status status);
-/// busy, shutting_down, no_server and lost: the same request may succeed later or elsewhere.
+/// busy, shutting_down, no_server, lost and server_lost: the same request may succeed later or
+/// elsewhere.
 bool is_retryable(Status status);
 
 /// An occupancy grid as nav_msgs/OccupancyGrid carries it: row-major values, row 0 first,
@@ -107,6 +111,9 @@ struct Result {
   /// From the call that submitted the request to the moment its reply was taken, on this
   /// client's steady clock: the service's latency as the caller sees it.
   std::chrono::microseconds latency{0};
+  /// How often the request was re-sent (same ids) to another server because the one it was
+  /// sent to went away: 0 when the first server answered.
+  std::uint32_t failovers = 0;
 
   bool ok() const { return status == Status::ok; }
 };
@@ -127,6 +134,10 @@ struct ServerInfo {
   std::uint64_t latency_p99_us = 0;
   std::uint64_t max_cells = 0;  ///< largest width × height accepted
   std::uint32_t max_path_cells = 0;
+  /// The server's own request partition (empty for a server that predates scale-out).
+  std::string partition;
+  std::uint32_t clients = 0;     ///< clients with work queued or running there
+  std::uint64_t duplicates = 0;  ///< requests it ignored as already held
   /// When the server wrote this status, by its clock (ns since the Unix epoch).
   std::int64_t updated_ns = 0;
 };

@@ -159,6 +159,10 @@ struct ServerStatusMsg {
   std::uint64_t latency_p99_us = 0;
   std::uint64_t max_cells = 0;
   std::uint32_t max_path_cells = 0;
+  /// The server's own request partition: a request written there reaches this server alone.
+  std::string partition;
+  std::uint32_t clients = 0;     ///< clients with work queued or running
+  std::uint64_t duplicates = 0;  ///< requests ignored as already held (same client + request id)
 
   friend bool operator==(const ServerStatusMsg&, const ServerStatusMsg&) = default;
 };

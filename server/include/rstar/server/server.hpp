@@ -1,7 +1,9 @@
 #pragma once
 // The planning service: takes PlanRequests over DDS, validates each one, queues it, plans it on a
 // pool of workers (one core::Engine each) and answers every request received with exactly one
-// PlanReply. Publishes its ServerStatus (health, load and limits) every status period.
+// PlanReply (a request that arrives again while the first copy is queued or running is that same
+// request: it is not planned or answered twice). Publishes its ServerStatus (health, load and
+// limits) every status period.
 //
 // Plain C++: nothing here names a DDS type, so tests and the binary's main() need no Cyclone
 // header.
@@ -44,9 +46,10 @@ struct ServerOptions {
   std::chrono::milliseconds shutdown_grace{5000};
 };
 
-/// Totals since start(); the gauges (queue_depth, in_flight) are as of the call. Every request
-/// received is, in the end, exactly one of: served, rejected, or dropped from the queue (cancelled,
-/// expired or shutting down while queued); each gets one reply.
+/// Totals since start(); the gauges (queue_depth, in_flight, clients) are as of the call. Every
+/// request received is, in the end, exactly one of: served, rejected, dropped from the queue
+/// (cancelled, expired or shutting down while queued), each with one reply; or a duplicate of one
+/// held (same client and request id queued or running), with none.
 struct ServerCounters {
   std::uint64_t received = 0;  ///< requests taken from DDS (including malformed ones)
   std::uint64_t replied = 0;   ///< replies handed to DDS (including failed writes)
@@ -62,7 +65,11 @@ struct ServerCounters {
   std::uint64_t internal = 0;        ///< INTERNAL replies (an exception while planning)
   std::uint64_t reply_failures = 0;  ///< replies DDS did not accept (client gone, timeout)
   std::uint64_t cancels = 0;         ///< Cancel messages taken (whether or not they matched)
-  std::uint64_t maps = 0;            ///< maps currently held
+  /// Requests ignored, neither planned nor answered: the same client and request id was already
+  /// queued or running here (the held one answers).
+  std::uint64_t duplicates = 0;
+  std::size_t clients = 0;  ///< clients with work queued or running
+  std::uint64_t maps = 0;   ///< maps currently held
   std::size_t queue_depth = 0;
   std::size_t in_flight = 0;
 };
@@ -138,6 +145,11 @@ std::size_t cgroup_cpu_limit(const CpuLimitSources& sources = {});
 
 /// The default server id: "<hostname>-<pid>".
 std::string default_server_id();
+
+/// The server's own request partition, "rstar.server.<id>" (published in its ServerStatus): a
+/// request written there reaches this server alone. The server also reads requests on its
+/// configured partitions, where every server of the fleet receives them.
+std::string server_partition(const std::string& server_id);
 
 /// The version string a server advertises (the project version).
 const char* version();

@@ -1,0 +1,9 @@
+# Scale-out: several real rstar-server processes on loopback, rstar::client choosing among them,
+# failover after kill -9, and a killed client leaving nothing behind. Domains 228, 232, 176..179.
+rstar_add_test(scale_test test_scale.cpp ../wire/tsan_suppressions.cpp
+  LIBS rstar::client rstar_cli Threads::Threads)
+add_dependencies(scale_test rstar-server rstar-client)
+target_compile_definitions(scale_test PRIVATE
+  RSTAR_SERVER_BINARY="$<TARGET_FILE:rstar-server>"
+  RSTAR_CLIENT_BINARY="$<TARGET_FILE:rstar-client>"
+  RSTAR_SHORT_LEASE_CONFIG="${PROJECT_SOURCE_DIR}/tests/scale/cyclonedds-short-lease.xml")

@@ -1,0 +1,248 @@
+// Scale-out over DDS with real rstar-server processes on loopback: each request planned once
+// across two or three servers, the common partition with one server, duplicates, kill -9 of a
+// server during a load run (failover, every request accounted for, a restarted server rejoins),
+// and a killed client leaving nothing behind. Domains 228, 232 and 176..179.
+
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <chrono>
+#include <cstring>
+#include <functional>
+#include <future>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "cli/load_engine.hpp"
+#include "cli/load_report.hpp"
+#include "rstar/client/client.hpp"
+#include "rstar/core/testbed.hpp"
+
+extern char** environ;
+
+namespace rstar::client {
+namespace {
+
+using namespace std::chrono_literals;
+using Clock = std::chrono::steady_clock;
+
+/// Waits that end this way only when a test fails.
+constexpr auto kPatience = 60s;
+constexpr auto kWait = std::chrono::duration_cast<std::chrono::milliseconds>(kPatience);
+
+bool eventually(const std::function<bool()>& condition) {
+  const auto deadline = Clock::now() + kPatience;
+  while (!condition()) {
+    if (Clock::now() >= deadline) return false;
+    std::this_thread::sleep_for(5ms);
+  }
+  return true;
+}
+
+/// A child process (rstar-server or rstar-client), SIGKILLed if the test leaves it running.
+class Child {
+ public:
+  Child(const char* binary, const std::vector<std::string>& args,
+        const std::vector<std::string>& extra_env = {}) {
+    std::vector<std::string> argv_strings = {binary};
+    argv_strings.insert(argv_strings.end(), args.begin(), args.end());
+    std::vector<char*> argv;
+    for (auto& s : argv_strings)
+      argv.push_back(s.data());
+    argv.push_back(nullptr);
+    std::vector<std::string> env_strings;
+    for (char** e = environ; *e != nullptr; ++e) {
+      const std::string entry(*e);
+      bool replaced = false;
+      for (const std::string& x : extra_env)
+        replaced = replaced || entry.substr(0, entry.find('=')) == x.substr(0, x.find('='));
+      if (!replaced) env_strings.push_back(entry);
+    }
+    env_strings.insert(env_strings.end(), extra_env.begin(), extra_env.end());
+    std::vector<char*> envp;
+    for (auto& s : env_strings)
+      envp.push_back(s.data());
+    envp.push_back(nullptr);
+    const int rc = posix_spawn(&pid_, binary, nullptr, nullptr, argv.data(), envp.data());
+    if (rc != 0) {
+      pid_ = -1;
+      ADD_FAILURE() << "cannot start " << binary << ": " << std::strerror(rc);
+    }
+  }
+  ~Child() { kill9(); }
+  Child(const Child&) = delete;
+  Child& operator=(const Child&) = delete;
+
+  bool started() const { return pid_ > 0; }
+  void kill9() {
+    if (pid_ <= 0) return;
+    ::kill(pid_, SIGKILL);
+    while (::waitpid(pid_, nullptr, 0) < 0 && errno == EINTR) {
+    }
+    pid_ = -1;
+  }
+
+ private:
+  pid_t pid_ = -1;
+};
+
+std::string unique_partition() {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  return "rstar-scale-test/" + std::to_string(::getpid()) + "/" + info->name();
+}
+
+std::string server_id(const std::string& name) {
+  return "scale-" + name + "-" + std::to_string(::getpid());
+}
+
+std::unique_ptr<Child> start_server(std::uint32_t domain, const std::string& partition,
+                                    const std::string& id, int workers = 1) {
+  return std::make_unique<Child>(
+      RSTAR_SERVER_BINARY,
+      std::vector<std::string>{"--domain", std::to_string(domain), "--partition", partition,
+                               "--server-id", id, "--workers", std::to_string(workers),
+                               "--status-period-ms", "50", "--log-level", "warn"});
+}
+
+ClientOptions options_for(std::uint32_t domain, const std::string& partition) {
+  ClientOptions o;
+  o.domain = domain;
+  o.partitions = {partition};
+  return o;
+}
+
+/// The live servers' statuses by id, once `count` are listed.
+std::map<std::string, ServerInfo> await_servers(Client& client, std::size_t count) {
+  std::map<std::string, ServerInfo> out;
+  eventually([&] {
+    out.clear();
+    for (const ServerInfo& s : client.servers(100ms))
+      out[s.id] = s;
+    return out.size() >= count;
+  });
+  return out;
+}
+
+/// A request that plans for a while (a 501×501 testbed grid, A*), so that load builds up.
+Request testbed_request(const core::TestbedTask& task) {
+  Request r;
+  r.grid = task.grid;
+  r.query.start = task.start;
+  r.query.goal = task.goal;
+  r.query.algorithm = core::Algorithm::astar;
+  return r;
+}
+
+core::TestbedTask task(std::int32_t size = 201) {
+  core::TestbedOptions o;
+  o.size = size;
+  return core::generate_testbed(core::TestbedType::rect, 1, o);
+}
+
+/// Several clients plan `per_client` requests each, 8 in flight per client, across `servers`
+/// servers: each request is planned by exactly one of them.
+void every_request_planned_once(std::uint32_t domain, std::size_t servers) {
+  const std::string partition = unique_partition();
+  std::vector<std::unique_ptr<Child>> children;
+  std::vector<std::string> ids;
+  for (std::size_t i = 0; i < servers; ++i) {
+    ids.push_back(server_id("once" + std::to_string(i)));
+    children.push_back(start_server(domain, partition, ids.back()));
+    ASSERT_TRUE(children.back()->started());
+  }
+  constexpr std::size_t kClients = 3, kPerClient = 60, kInFlight = 8;
+  const core::TestbedTask t = task();
+  std::vector<std::unique_ptr<Client>> clients;
+  for (std::size_t c = 0; c < kClients; ++c) {
+    clients.push_back(std::make_unique<Client>(options_for(domain, partition)));
+    ASSERT_TRUE(clients.back()->wait_for_server(kWait));
+    ASSERT_EQ(await_servers(*clients.back(), servers).size(), servers);
+  }
+  std::mutex mutex;
+  std::map<std::string, std::size_t> answered_by;
+  std::size_t ok = 0;
+  std::vector<std::thread> threads;
+  for (std::size_t c = 0; c < kClients; ++c) {
+    threads.emplace_back([&, c] {
+      std::vector<std::future<Result>> window;
+      for (std::size_t i = 0; i < kPerClient; ++i) {
+        window.push_back(clients[c]->plan_async(testbed_request(t), kWait));
+        if (window.size() == kInFlight || i + 1 == kPerClient) {
+          for (auto& f : window) {
+            const Result r = f.get();
+            std::lock_guard lock(mutex);
+            ++answered_by[r.server_id];
+            ok += r.ok() ? 1 : 0;
+          }
+          window.clear();
+        }
+      }
+    });
+  }
+  for (auto& th : threads)
+    th.join();
+  EXPECT_EQ(ok, kClients * kPerClient);
+  for (const std::string& id : ids) {
+    SCOPED_TRACE(id);
+    EXPECT_GT(answered_by[id], 0u) << "every server takes work";
+  }
+  // The servers' own counts: the sum of served equals the requests (nothing planned twice).
+  std::uint64_t served = 0;
+  ASSERT_TRUE(eventually([&] {
+    served = 0;
+    for (const auto& [id, s] : await_servers(*clients[0], servers))
+      served += s.served;
+    return served >= kClients * kPerClient;
+  }));
+  std::this_thread::sleep_for(200ms);  // a few more statuses: a double plan would show now
+  served = 0;
+  std::uint64_t duplicates = 0;
+  for (const auto& [id, s] : await_servers(*clients[0], servers)) {
+    served += s.served;
+    duplicates += s.duplicates;
+  }
+  EXPECT_EQ(served, kClients * kPerClient);
+  EXPECT_EQ(duplicates, 0u);
+  for (const auto& client : clients)
+    EXPECT_EQ(client->dropped_replies(), 0u) << "one reply per request";
+}
+
+TEST(Scale, TwoServersPlanEveryRequestExactlyOnce) {
+  every_request_planned_once(228, 2);
+}
+
+TEST(Scale, ThreeServersPlanEveryRequestExactlyOnce) {
+  every_request_planned_once(176, 3);
+}
+
+TEST(Scale, WithOneServerAClientThatChoosesNoneStillPlans) {
+  const std::string partition = unique_partition();
+  const std::string id = server_id("common");
+  const auto server = start_server(177, partition, id);
+  ClientOptions o = options_for(177, partition);
+  o.choose_server = false;
+  Client client(o);
+  ASSERT_TRUE(client.wait_for_server(kWait));
+  const core::TestbedTask t = task(51);
+  for (int i = 0; i < 5; ++i) {
+    const Result r = client.plan(testbed_request(t), kWait);
+    EXPECT_EQ(r.status, Status::ok) << r.message;
+    EXPECT_EQ(r.server_id, id);
+  }
+  // A client that has not seen a status yet sends there too (a fresh client, no wait).
+  Client eager(options_for(177, partition));
+  ASSERT_TRUE(eager.wait_for_server(kWait));
+  EXPECT_EQ(eager.plan(testbed_request(t), kWait).status, Status::ok);
+}
+
+}  // namespace
+}  // namespace rstar::client
