@@ -86,6 +86,7 @@ class Run {
     s.sent_us = micros(sent - measure_start_);
     s.finished_us = micros(finished - measure_start_);
     s.queue_wait_us = result.queue_wait.count();
+    s.failovers = result.failovers;
     s.path_valid = result.ok() && core::check_path(grid.grid, result.path, s.query.start,
                                                    s.query.goal, s.query.diagonal)
                                       .empty();

@@ -125,6 +125,8 @@ struct LoadSample {
   std::int64_t queue_wait_us = 0;
   /// The status is ok and the path passed core::check_path on the workload's grid.
   bool path_valid = false;
+  /// Re-sends to another server after the one it was sent to went away (Result::failovers).
+  std::uint32_t failovers = 0;
 
   std::int64_t end_to_end_us() const { return finished_us - scheduled_us; }
 };

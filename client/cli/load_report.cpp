@@ -62,7 +62,8 @@ std::optional<client::Status> parse_client_status(const std::string& text) {
 }
 
 bool is_reply(client::Status s) {
-  return s != client::Status::lost && s != client::Status::no_server;
+  return s != client::Status::lost && s != client::Status::no_server &&
+         s != client::Status::server_lost;
 }
 
 std::uint64_t non_negative(std::int64_t v) {
@@ -101,6 +102,11 @@ std::string lost_banner(const LoadSummary& summary, const LoadSettings& settings
   if (summary.no_server() > 0) {
     text += "!!! " + std::to_string(summary.no_server()) +
             " requests NOT SENT: no server was matched before their deadline !!!\n";
+  }
+  if (summary.server_lost() > 0) {
+    text += "!!! " + std::to_string(summary.server_lost()) +
+            " requests FAILED: their server went away and no other live server could take them "
+            "!!!\n";
   }
   return text;
 }
@@ -172,6 +178,7 @@ records::RunRecord to_record(const LoadSample& s) {
   l.set_sent_us(s.sent_us);
   l.set_finished_us(s.finished_us);
   l.set_path_valid(s.path_valid);
+  l.set_failovers(s.failovers);
   rec.set_finished_unix_us(std::chrono::duration_cast<std::chrono::microseconds>(
                                std::chrono::system_clock::now().time_since_epoch())
                                .count());
@@ -234,6 +241,7 @@ LoadSample from_record(const records::RunRecord& rec, std::size_t index) {
   s.sent_us = l.sent_us();
   s.finished_us = l.finished_us();
   s.path_valid = l.path_valid();
+  s.failovers = l.failovers();
   return s;
 }
 
@@ -270,6 +278,7 @@ const std::vector<Field>& fields() {
       {"cost", [](const LoadSample& s) { return ordered_json(s.telemetry.cost); }},
       {"length", [](const LoadSample& s) { return ordered_json(s.telemetry.length); }},
       {"path_valid", [](const LoadSample& s) { return ordered_json(s.path_valid); }},
+      {"failovers", [](const LoadSample& s) { return ordered_json(s.failovers); }},
       {"message", [](const LoadSample& s) { return ordered_json(s.message); }},
   };
   return f;
@@ -331,8 +340,10 @@ void LoadSummary::add(const LoadSample& s) {
   if (s.status == client::Status::ok && !s.path_valid) ++invalid_paths_;
   if (s.status == client::Status::lost) ++lost_;
   if (s.status == client::Status::no_server) ++no_server_;
+  if (s.status == client::Status::server_lost) ++server_lost_;
   if (!is_reply(s.status)) return;
   ++replies_;
+  ++(s.failovers == 0 ? first_server_ : after_failover_);
   ++servers_[s.server_id];
   const std::int64_t since_sent = s.finished_us - s.sent_us;
   end_to_end_.record(non_negative(s.end_to_end_us()));
@@ -358,6 +369,9 @@ void write_summary_text(std::ostream& out, const LoadSettings& settings,
       << '\n';
   out << "requests: " << summary.requests() << " measured, " << summary.replies() << " replies, "
       << summary.lost() << " lost, " << summary.no_server() << " not sent\n";
+  out << "servers' answers: " << summary.first_server() << " by the first server, "
+      << summary.after_failover() << " after failover, " << summary.lost()
+      << " failed by deadline, " << summary.server_lost() << " failed by server loss\n";
   {
     std::ostringstream t;
     t << std::fixed << std::setprecision(1) << summary.throughput() << " replies/s ("
@@ -419,6 +433,10 @@ void write_summary_json(std::ostream& out, const LoadSettings& settings,
   j["replies"] = summary.replies();
   j["lost"] = summary.lost();
   j["not_sent"] = summary.no_server();
+  j["first_server"] = summary.first_server();
+  j["after_failover"] = summary.after_failover();
+  j["failed_by_deadline"] = summary.lost();
+  j["failed_server_lost"] = summary.server_lost();
   j["invalid_paths"] = summary.invalid_paths();
   j["errors"] = summary.errors();
   j["throughput_per_s"] = summary.throughput();
@@ -441,11 +459,16 @@ LoadVerdict verdict(const LoadSummary& summary, const LoadSettings& settings) {
     const auto it = summary.statuses().find(status);
     return it == summary.statuses().end() ? std::uint64_t{0} : it->second;
   };
-  if (summary.lost() > 0 || summary.no_server() > 0) {
+  if (summary.lost() > 0 || summary.no_server() > 0 || summary.server_lost() > 0) {
     std::string reason;
+    if (summary.server_lost() > 0) {
+      reason = std::to_string(summary.server_lost()) +
+               " requests failed: their server went away and no other could take them";
+    }
     if (summary.lost() > 0) {
-      reason = std::to_string(summary.lost()) + " requests lost (no reply within " +
-               std::to_string(settings.reply_wait_ms) + " ms)";
+      reason += (reason.empty() ? "" : ", ") + std::to_string(summary.lost()) +
+                " requests lost (no reply within " + std::to_string(settings.reply_wait_ms) +
+                " ms)";
     }
     if (summary.no_server() > 0) {
       reason += (reason.empty() ? "" : ", ") + std::to_string(summary.no_server()) +

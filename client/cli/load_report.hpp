@@ -49,6 +49,12 @@ class LoadSummary {
   std::uint64_t lost() const { return lost_; }
   /// Never sent: no server was matched by the deadline.
   std::uint64_t no_server() const { return no_server_; }
+  /// Sent, but the server went away and no other live server could take it (server_lost).
+  std::uint64_t server_lost() const { return server_lost_; }
+  /// Replies from the first server a request was sent to, and after a failover to another:
+  /// with lost and server_lost they add up to every request sent.
+  std::uint64_t first_server() const { return first_server_; }
+  std::uint64_t after_failover() const { return after_failover_; }
   /// ok, but the path failed core::check_path.
   std::uint64_t invalid_paths() const { return invalid_paths_; }
   /// Everything but ok and no_path (lost and no_server included).
@@ -76,6 +82,9 @@ class LoadSummary {
   std::uint64_t replies_ = 0;
   std::uint64_t lost_ = 0;
   std::uint64_t no_server_ = 0;
+  std::uint64_t server_lost_ = 0;
+  std::uint64_t first_server_ = 0;
+  std::uint64_t after_failover_ = 0;
   std::uint64_t invalid_paths_ = 0;
   std::uint64_t errors_ = 0;
   std::map<std::string, std::uint64_t> statuses_;

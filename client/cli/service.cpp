@@ -120,6 +120,7 @@ int exit_code_for(client::Status status) {
   switch (status) {
     case client::Status::no_server:
     case client::Status::lost:
+    case client::Status::server_lost:
       return kExitUnavailable;
     case client::Status::internal:
       return kExitInternal;
@@ -136,6 +137,9 @@ std::string failure_text(const client::Result& result) {
       break;
     case client::Status::lost:
       text = "no reply";
+      break;
+    case client::Status::server_lost:
+      text = "server lost";
       break;
     default:
       text = "the server" + (result.server_id.empty() ? "" : " '" + result.server_id + "'") +

@@ -49,6 +49,8 @@ constexpr std::intptr_t kStatusToken = 2;
 /// With several servers matched on the common partitions and no status seen yet, a request waits
 /// this long for one before it goes to all of them (servers older than scale-out publish none).
 constexpr auto kStatusGrace = 1s;
+/// A server whose request writer timed out is passed over this long.
+constexpr auto kStallPause = 2s;
 constexpr std::intptr_t kWakeToken = 3;
 
 struct Pending {
@@ -156,21 +158,52 @@ struct Client::Impl {
     ServerInfo info;
     /// This client's requests sent there and not yet completed.
     std::size_t outstanding = 0;
+    /// A write there timed out: not chosen before this.
+    Clock::time_point passed_over_until{};
+    /// The writer matches the server's reader (refreshed by the dispatcher, outside `mutex`).
+    bool matched = false;
   };
+
+  /// Refreshes Route::matched for every route; not under `mutex` (see Links).
+  void refresh_routes() {
+    std::vector<std::pair<std::string, std::shared_ptr<wire::RequestWriter>>> writers;
+    {
+      std::lock_guard lock(mutex);
+      for (const auto& [server_id, route] : routes)
+        writers.emplace_back(server_id, route.writer);
+    }
+    std::vector<bool> matched;
+    for (const auto& [server_id, writer] : writers)
+      matched.push_back(writer->matched() > 0);
+    std::lock_guard lock(mutex);
+    for (std::size_t i = 0; i < writers.size(); ++i) {
+      const auto it = routes.find(writers[i].first);
+      if (it != routes.end() && it->second.writer == writers[i].second) {
+        it->second.matched = matched[i];
+      }
+    }
+  }
 
   /// Picks where a registered request goes now and records it in `p` (under `mutex`): the least
   /// loaded live server with a matched writer, or (allow_common, no route known) the common
   /// partitions. nullptr: nowhere yet.
-  /// `can_reply`: the reply reader matches a server (asked before taking the lock, because the
-  /// reader's listener takes the lock).
+  /// What DDS says is matched. Asked before taking `mutex`, never under it: a status call waits
+  /// for the entity's lock, which a blocked write holds, while the reply listener (on Cyclone's
+  /// receive thread, which also takes the acks the write waits for) needs `mutex`.
+  struct Links {
+    bool can_reply = false;            ///< the reply reader matches a server
+    std::uint32_t common_readers = 0;  ///< servers matched on the common partitions
+  };
+  Links links() const { return {replies.matched() > 0, requests->matched()}; }
+
   std::shared_ptr<wire::RequestWriter> route_for(Pending& p, Clock::time_point now,
-                                                 bool allow_common, bool can_reply) {
-    if (!can_reply) return nullptr;
+                                                 bool allow_common, const Links& l) {
+    if (!l.can_reply) return nullptr;
     if (options.choose_server) {
       std::vector<std::pair<const std::string*, Route*>> best;
       double best_load = 0;
       for (auto& [server_id, route] : routes) {
-        if (route.writer->matched() == 0) continue;
+        if (!route.matched || route.passed_over_until > now) continue;
         const double load =
             static_cast<double>(route.info.queue_depth + route.info.in_flight + route.outstanding) /
             std::max<std::uint32_t>(route.info.workers, 1);
@@ -190,7 +223,7 @@ struct Client::Impl {
     }
     p.server.clear();
     if (!allow_common || (options.choose_server && !routes.empty())) return nullptr;
-    const std::uint32_t matched = requests->matched();
+    const std::uint32_t matched = l.common_readers;
     if (matched == 0) return nullptr;
     if (options.choose_server && matched > 1 && now - p.submitted < kStatusGrace) return nullptr;
     return requests;
@@ -238,7 +271,7 @@ struct Client::Impl {
     std::future<Result> future = p.promise.get_future();
     bool need_wake = false;
     std::shared_ptr<wire::RequestWriter> writer;
-    const bool can_reply = replies.matched() > 0;
+    const Links l = links();
     {
       std::lock_guard lock(mutex);
       if (stopping) throw std::logic_error("plan on a client being destroyed");
@@ -255,7 +288,7 @@ struct Client::Impl {
       }
       msg->request_id = request_id;
       p.msg = msg;
-      writer = route_for(p, submitted, true, can_reply);
+      writer = route_for(p, submitted, true, l);
       p.sent = writer != nullptr;
       if (!p.sent) {
         ++unsent;
@@ -276,6 +309,7 @@ struct Client::Impl {
       writer.write(msg);
     } catch (const wire::dds::Error& e) {
       if (e.code() == wire::dds::Error::kTimeout) {
+        if (resend_elsewhere(msg.request_id)) return;
         fail(msg.request_id, Status::busy,
              "the servers' request queues are full (the write timed out): retry later");
       } else {
@@ -286,6 +320,33 @@ struct Client::Impl {
     } catch (const std::exception& e) {
       fail(msg.request_id, Status::internal, std::string("sending the request: ") + e.what());
     }
+  }
+
+  /// A write to a chosen server timed out: that server takes nothing (its queue is full, or it
+  /// died and its lease has not run out yet). It is passed over for a while and the request goes
+  /// to another live server if there is one; false when there is none.
+  bool resend_elsewhere(std::uint64_t request_id) {
+    const Links l = links();
+    std::shared_ptr<wire::RequestWriter> writer;
+    std::shared_ptr<const wire::PlanRequestMsg> msg;
+    {
+      std::lock_guard lock(mutex);
+      const auto it = pending.find(request_id);
+      if (it == pending.end() || it->second.server.empty()) return false;
+      Pending& p = it->second;
+      const auto now = Clock::now();
+      if (const auto r = routes.find(p.server); r != routes.end()) {
+        r->second.passed_over_until = now + kStallPause;
+      }
+      leave_route(p);
+      if (p.deadline <= now) return false;
+      writer = route_for(p, now, false, l);
+      if (!writer) return false;
+      ++p.failovers;
+      msg = p.msg;
+    }
+    send(*writer, *msg);
+    return true;
   }
 
   void cancel(std::uint64_t request_id) {
@@ -368,6 +429,7 @@ struct Client::Impl {
         wake.clear();
         take_replies();
         take_statuses();
+        refresh_routes();
         expire(Clock::now());
         flush_unsent();
         Clock::time_point wake_at;
@@ -445,7 +507,7 @@ struct Client::Impl {
             if (const auto r = routes.find(server_id); r != routes.end()) {
               r->second.info = info;
             } else if (const auto m = made.find(server_id); m != made.end()) {
-              routes.emplace(server_id, Route{m->second, info, 0});
+              routes.emplace(server_id, Route{m->second, info, 0, {}, false});
             }
             servers[server_id] = std::move(info);
           }
@@ -464,7 +526,7 @@ struct Client::Impl {
                           std::shared_ptr<const wire::PlanRequestMsg>>>
         resend;
     std::vector<std::uint64_t> lost_ids;
-    const bool can_reply = replies.matched() > 0;
+    const Links l = links();
     {
       std::lock_guard lock(mutex);
       for (auto& [request_id, p] : pending) {
@@ -472,7 +534,7 @@ struct Client::Impl {
         if (std::find(gone.begin(), gone.end(), p.server) == gone.end()) continue;
         p.server.clear();  // its route is gone already
         std::shared_ptr<wire::RequestWriter> writer;
-        if (p.deadline > now) writer = route_for(p, now, false, can_reply);
+        if (p.deadline > now) writer = route_for(p, now, false, l);
         if (writer) {
           ++p.failovers;
           resend.emplace_back(std::move(writer), p.msg);
@@ -527,14 +589,14 @@ struct Client::Impl {
     std::vector<std::pair<std::shared_ptr<wire::RequestWriter>,
                           std::shared_ptr<const wire::PlanRequestMsg>>>
         now_sendable;
-    const bool can_reply = replies.matched() > 0;
+    const Links l = links();
     {
       std::lock_guard lock(mutex);
       if (unsent == 0) return;
       const auto now = Clock::now();
       for (auto& [request_id, p] : pending) {
         if (p.sent) continue;
-        auto writer = route_for(p, now, true, can_reply);
+        auto writer = route_for(p, now, true, l);
         if (!writer) continue;
         p.sent = true;
         --unsent;

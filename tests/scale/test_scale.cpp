@@ -1,7 +1,8 @@
 // Scale-out over DDS with real rstar-server processes on loopback: each request planned once
 // across two or three servers, the common partition with one server, duplicates, kill -9 of a
 // server during a load run (failover, every request accounted for, a restarted server rejoins),
-// and a killed client leaving nothing behind. Domains 228, 232 and 176..179.
+// and a killed client leaving nothing behind. Domains 228 and 176..179 (232, also assigned, is
+// unusable with the loopback configuration: its ports pass 65535 from participant index 63).
 
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -9,15 +10,18 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <chrono>
 #include <cstring>
 #include <functional>
 #include <future>
+#include <iostream>
 #include <map>
 #include <mutex>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -104,13 +108,18 @@ std::string server_id(const std::string& name) {
   return "scale-" + name + "-" + std::to_string(::getpid());
 }
 
+/// The loopback configuration with a 2 s participant lease, for processes a test kills.
+const std::string kShortLease = std::string("CYCLONEDDS_URI=file://") + RSTAR_SHORT_LEASE_CONFIG;
+
 std::unique_ptr<Child> start_server(std::uint32_t domain, const std::string& partition,
-                                    const std::string& id, int workers = 1) {
+                                    const std::string& id, int workers = 1,
+                                    const std::vector<std::string>& env = {}) {
   return std::make_unique<Child>(
       RSTAR_SERVER_BINARY,
       std::vector<std::string>{"--domain", std::to_string(domain), "--partition", partition,
                                "--server-id", id, "--workers", std::to_string(workers),
-                               "--status-period-ms", "50", "--log-level", "warn"});
+                               "--status-period-ms", "50", "--log-level", "warn"},
+      env);
 }
 
 ClientOptions options_for(std::uint32_t domain, const std::string& partition) {
@@ -242,6 +251,113 @@ TEST(Scale, WithOneServerAClientThatChoosesNoneStillPlans) {
   Client eager(options_for(177, partition));
   ASSERT_TRUE(eager.wait_for_server(kWait));
   EXPECT_EQ(eager.plan(testbed_request(t), kWait).status, Status::ok);
+}
+
+/// A load run through cli::run_load, each sample kept.
+struct LoadRun {
+  std::vector<cli::LoadSample> samples;
+  cli::LoadSummary summary;
+  std::string report;
+};
+
+cli::Workload small_workload() {
+  core::TestbedOptions o;
+  o.size = 101;
+  return cli::testbed_workload(core::TestbedType::rect, 1, 10, o);
+}
+
+LoadRun run_load(Client& client, cli::Workload workload, std::uint64_t requests,
+                 const std::function<void(std::size_t)>& on_sample = {}) {
+  cli::LoadOptions o;
+  o.concurrency = 8;
+  o.requests = requests;
+  o.reply_wait = 20s;
+  o.planner.algorithm = "astar";
+  cli::prepare_grids(client, workload, false, o.planner, kWait);
+  LoadRun run;
+  std::mutex mutex;
+  cli::run_load(client, workload, o, [&](const cli::LoadSample& s) {
+    std::size_t n = 0;
+    {
+      std::lock_guard lock(mutex);
+      run.samples.push_back(s);
+      run.summary.add(s);
+      n = run.samples.size();
+    }
+    if (on_sample) on_sample(n);
+  });
+  cli::LoadSettings settings;
+  settings.concurrency = o.concurrency;
+  settings.requests = requests;
+  settings.reply_wait_ms = 20000;
+  std::ostringstream text;
+  cli::write_summary_text(text, settings, run.summary);
+  run.report = text.str();
+  return run;
+}
+
+TEST(Scale, KillNineOfAServerDuringALoadRunFailsOverAndARestartedServerRejoins) {
+  constexpr std::uint32_t kDomain = 178;
+  const std::string partition = unique_partition();
+  const std::string a = server_id("a"), b = server_id("b");
+  auto server_a = start_server(kDomain, partition, a, 1, {kShortLease});
+  auto server_b = start_server(kDomain, partition, b, 1, {kShortLease});
+  Client client(options_for(kDomain, partition));
+  ASSERT_TRUE(client.wait_for_server(kWait));
+  ASSERT_EQ(await_servers(client, 2).size(), 2u);
+
+  // Kill -9 server b once a fifth of the run is done; the run goes on.
+  constexpr std::uint64_t kRequests = 3000;
+  std::atomic<bool> killed{false};
+  Clock::time_point killed_at{};
+  std::thread killer;
+  std::mutex kill_mutex;
+  const LoadRun run = run_load(client, small_workload(), kRequests, [&](std::size_t n) {
+    if (n < kRequests / 5 || killed.exchange(true)) return;
+    std::lock_guard lock(kill_mutex);
+    killed_at = Clock::now();
+    server_b->kill9();
+  });
+  ASSERT_TRUE(killed.load());
+  const cli::LoadSummary& s = run.summary;
+  std::cout << run.report;
+  // Every request accounted for, once: by its first server, after failover, or failed.
+  EXPECT_EQ(s.requests(), kRequests);
+  EXPECT_EQ(s.first_server() + s.after_failover() + s.lost() + s.server_lost(), kRequests);
+  EXPECT_EQ(s.no_server(), 0u);
+  EXPECT_GT(s.after_failover(), 0u) << "requests outstanding on b at the kill went to a";
+  EXPECT_GT(s.servers().at(b), 0u) << "b answered before it died";
+  EXPECT_NE(run.report.find("after failover"), std::string::npos);
+  // The time from the kill to the first re-sent request answered (a figure, not a check).
+  std::int64_t first_failover_us = INT64_MAX;
+  std::int64_t kill_us = 0;
+  for (const cli::LoadSample& x : run.samples) {
+    if (x.failovers > 0) first_failover_us = std::min(first_failover_us, x.finished_us);
+  }
+  {
+    std::vector<std::int64_t> finished;
+    for (const cli::LoadSample& x : run.samples)
+      finished.push_back(x.finished_us);
+    std::sort(finished.begin(), finished.end());
+    kill_us = finished[kRequests / 5 - 1];
+  }
+  std::cout << "failover: first re-sent request answered " << (first_failover_us - kill_us) / 1000
+            << " ms after the kill\n";
+  EXPECT_EQ(client.pending(), 0u);
+
+  // Restarted with the same id, b rejoins and takes work.
+  server_b = start_server(kDomain, partition, b, 1, {kShortLease});
+  ASSERT_TRUE(eventually([&] {
+    for (const ServerInfo& info : client.servers())
+      if (info.id == b) return true;
+    return false;
+  }));
+  const LoadRun again = run_load(client, small_workload(), 400);
+  std::cout << again.report;
+  EXPECT_EQ(again.summary.first_server(), 400u);
+  ASSERT_TRUE(again.summary.servers().contains(b));
+  EXPECT_GT(again.summary.servers().at(b), 0u);
+  (void)first_failover_us;
 }
 
 }  // namespace
