@@ -170,6 +170,7 @@ ServerInfo to_server_info(const wire::ServerStatusMsg& s, std::int64_t source_ti
   info.partition = s.partition;
   info.clients = s.clients;
   info.duplicates = s.duplicates;
+  info.abandoned = s.abandoned;
   info.updated_ns = source_time_ns;
   return info;
 }

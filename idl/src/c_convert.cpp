@@ -244,6 +244,7 @@ void to_c(const ServerStatusMsg& msg, rstar_ServerStatus& out) {
   copy_string(out.partition, msg.partition, "partition");
   out.clients = msg.clients;
   out.duplicates = msg.duplicates;
+  out.abandoned = msg.abandoned;
 }
 
 // ---- C to messages ------------------------------------------------------------------------------
@@ -388,6 +389,7 @@ Validation from_c(const rstar_ServerStatus& in, ServerStatusMsg& out) {
   out.partition = read_string(in.partition);
   out.clients = in.clients;
   out.duplicates = in.duplicates;
+  out.abandoned = in.abandoned;
   return {};
 }
 

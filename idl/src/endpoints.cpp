@@ -238,6 +238,7 @@ std::size_t ReaderOf<Msg>::take(std::vector<Received<Msg>>& out, std::size_t max
     Received<Msg>& r = out.emplace_back();
     ++added;
     r.source_time_ns = info.source_timestamp;
+    r.publication = info.publication_handle;
     r.alive = !WireOf<Msg>::kKeyed || info.instance_state == DDS_IST_ALIVE;
     const Validation v = from_c(loan[i], r.msg);
     // An invalid sample has only its key set; the rest reads as zero, which is not a problem.
@@ -268,6 +269,21 @@ void ReaderOf<Msg>::clear_listener() {
 template <class Msg>
 std::uint32_t ReaderOf<Msg>::matched() const {
   return impl_->reader.matched();
+}
+
+template <class Msg>
+std::vector<std::uint64_t> ReaderOf<Msg>::matched_writers() const {
+  std::vector<dds_instance_handle_t> handles(16);
+  for (;;) {
+    const dds_return_t n = dds::check(
+        dds_get_matched_publications(impl_->reader.handle(), handles.data(), handles.size()),
+        "dds_get_matched_publications");
+    if (static_cast<std::size_t>(n) <= handles.size()) {
+      handles.resize(static_cast<std::size_t>(n));
+      return {handles.begin(), handles.end()};
+    }
+    handles.resize(static_cast<std::size_t>(n));  // more than fitted: ask again with room
+  }
 }
 
 template <class Msg>

@@ -15,6 +15,7 @@
 #include <map>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -76,9 +77,17 @@ class Tombstones {
   }
   /// True (and forgets it) when a cancel for this request arrived before it.
   bool consume(const JobKey& key, Clock::time_point now) {
-    while (!order_.empty() && expiry_.at(order_.front()) <= now)
+    while (!order_.empty()) {
+      const auto it = expiry_.find(order_.front());
+      if (it != expiry_.end() && it->second > now) break;
       pop_oldest();
+    }
     return expiry_.erase(key) != 0;  // its order_ entry goes when it reaches the front
+  }
+  /// Forgets every cancel of a client that went away.
+  void forget_client(const wire::Guid& client) {
+    std::erase_if(expiry_, [&](const auto& entry) { return entry.first.client_id == client; });
+    std::erase_if(order_, [&](const JobKey& key) { return key.client_id == client; });
   }
 
  private:
@@ -179,6 +188,11 @@ class Server::Impl {
   void stop_running_for_shutdown();
   void publish_status();
   void log_summary(Clock::time_point now);
+  /// Remembers which request writer speaks for which client.
+  void track_client(std::uint64_t publication, const wire::Guid& client);
+  /// Forgets the clients whose request writers all left (a killed client: when its lease ran
+  /// out), dropping their queued work unanswered; their running work finishes.
+  void sweep_departed_clients();
 
   // Workers.
   void run_worker(std::size_t index);
@@ -212,6 +226,10 @@ class Server::Impl {
   Tombstones tombstones_;  // DDS thread only
   LatencyWindow latency_;
   std::vector<wire::Received<wire::PlanRequestMsg>> request_batch_;  // DDS thread only
+  // Which request writers speak for which clients (DDS thread only).
+  std::map<std::uint64_t, std::set<wire::Guid>> writer_clients_;
+  std::map<wire::Guid, std::set<std::uint64_t>> client_writers_;
+  std::atomic<std::size_t> known_clients_{0};
 
   std::thread dds_thread_;
   std::vector<std::thread> workers_;
@@ -233,7 +251,8 @@ class Server::Impl {
 
   struct Counters {
     std::atomic<std::uint64_t> received{0}, replied{0}, served{0}, ok{0}, rejected{0}, busy{0},
-        cancelled{0}, timed_out{0}, internal{0}, reply_failures{0}, cancels{0}, duplicates{0};
+        cancelled{0}, timed_out{0}, internal{0}, reply_failures{0}, cancels{0}, duplicates{0},
+        abandoned{0};
   } counters_;
   // For the periodic summary (DDS thread only).
   Clock::time_point last_summary_{};
@@ -328,6 +347,8 @@ ServerCounters Server::Impl::counters() const {
   c.cancels = counters_.cancels.load();
   c.duplicates = counters_.duplicates.load();
   c.clients = board_.clients();
+  c.known_clients = known_clients_.load();
+  c.abandoned = counters_.abandoned.load();
   c.maps = maps_.size();
   c.queue_depth = board_.depth();
   c.in_flight = board_.in_flight();
@@ -403,6 +424,7 @@ void Server::Impl::run_dds() {
       const auto now = Clock::now();
       expire_queued(now);
       if (now >= next_status) {
+        sweep_departed_clients();
         publish_status();
         log_summary(now);
         next_status = std::max(next_status + options_.status_period, now);
@@ -482,6 +504,7 @@ bool Server::Impl::take_requests(Phase phase) {
   if (requests_->take(request_batch_, kRequestBatch) == 0) return false;
   for (const auto& sample : request_batch_) {
     counters_.received.fetch_add(1);
+    track_client(sample.publication, sample.msg.client_id);
     try {
       handle_request(sample, phase);
     } catch (const std::exception& e) {
@@ -663,9 +686,45 @@ void Server::Impl::publish_status() {
   st.max_cells = options_.max_cells;
   st.max_path_cells = options_.max_path_cells;
   st.partition = own_partition_;
-  st.clients = static_cast<std::uint32_t>(board_.clients());
+  st.clients = static_cast<std::uint32_t>(std::max(known_clients_.load(), board_.clients()));
   st.duplicates = counters_.duplicates.load();
+  st.abandoned = counters_.abandoned.load();
   status_->write(st);
+}
+
+void Server::Impl::track_client(std::uint64_t publication, const wire::Guid& client) {
+  if (publication == 0) return;
+  if (writer_clients_[publication].insert(client).second) {
+    client_writers_[client].insert(publication);
+    known_clients_ = client_writers_.size();
+  }
+}
+
+void Server::Impl::sweep_departed_clients() {
+  if (writer_clients_.empty()) return;
+  const std::vector<std::uint64_t> live = requests_->matched_writers();
+  const std::set<std::uint64_t> matched(live.begin(), live.end());
+  for (auto w = writer_clients_.begin(); w != writer_clients_.end();) {
+    if (matched.contains(w->first)) {
+      ++w;
+      continue;
+    }
+    for (const wire::Guid& client : w->second) {
+      auto c = client_writers_.find(client);
+      if (c == client_writers_.end()) continue;
+      c->second.erase(w->first);
+      if (!c->second.empty()) continue;
+      client_writers_.erase(c);
+      const std::vector<JobPtr> dropped = board_.take_client(client);
+      tombstones_.forget_client(client);
+      counters_.abandoned.fetch_add(dropped.size());
+      spdlog::info("client {} left: {} queued requests dropped unanswered, running ones finish",
+                   short_id(client), dropped.size());
+    }
+    w = writer_clients_.erase(w);
+  }
+  known_clients_ = client_writers_.size();
+  changed();
 }
 
 void Server::Impl::log_summary(Clock::time_point now) {

@@ -360,5 +360,53 @@ TEST(Scale, KillNineOfAServerDuringALoadRunFailsOverAndARestartedServerRejoins) 
   (void)first_failover_us;
 }
 
+TEST(Scale, AClientKilledMidRunLeavesNothingBehindOnTheServer) {
+  constexpr std::uint32_t kDomain = 179;
+  const std::string partition = unique_partition();
+  const std::string id = server_id("orphans");
+  const auto server = start_server(kDomain, partition, id, 1);
+  // A real rstar-client load with far more in flight than the one worker plans (A* across a
+  // 3001² grid), on the 2 s lease: its queue is long when it dies.
+  Child load(RSTAR_CLIENT_BINARY,
+             {"load", "--domain", std::to_string(kDomain), "--partition", partition, "--testbed",
+              "rect", "--testbed-count", "1", "--testbed-size", "3001", "--map-ref", "-a", "astar",
+              "-c", "48", "-d", "120", "-q"},
+             {kShortLease});
+  ASSERT_TRUE(load.started());
+  Client observer(options_for(kDomain, partition));  // reads statuses, sends nothing
+  auto status = [&]() -> std::optional<ServerInfo> {
+    for (const ServerInfo& s : observer.servers(100ms))
+      if (s.id == id) return s;
+    return std::nullopt;
+  };
+  ASSERT_TRUE(eventually([&] {
+    const auto s = status();
+    return s && s->queue_depth >= 10 && s->clients == 1;
+  })) << "the load client's work never queued up";
+  load.kill9();
+  const auto killed_at = Clock::now();
+  // Within the lease and a margin: no queued work, no per-client state, the queue dropped.
+  const auto margin = 2s + 20s;
+  std::optional<ServerInfo> last;
+  const bool clean = [&] {
+    while (Clock::now() - killed_at < margin) {
+      last = status();
+      if (last && last->queue_depth == 0 && last->in_flight == 0 && last->clients == 0) {
+        return true;
+      }
+      std::this_thread::sleep_for(20ms);
+    }
+    return false;
+  }();
+  ASSERT_TRUE(last.has_value());
+  EXPECT_TRUE(clean) << "queue " << last->queue_depth << ", in flight " << last->in_flight
+                     << ", clients " << last->clients;
+  EXPECT_GT(last->abandoned, 0u) << "queued work was dropped, not planned for nobody";
+  std::cout
+      << "killed client forgotten after "
+      << std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - killed_at).count()
+      << " ms; " << last->abandoned << " queued requests dropped\n";
+}
+
 }  // namespace
 }  // namespace rstar::client

@@ -198,7 +198,7 @@ TEST(Endpoints, StatusGoesNotAliveWhenTheServerLeaves) {
     StatusWriter writer(server, where);
     ServerStatusMsg st{
         "srv-a",   "localhost",          1234, "0.1.0", 2, 0, 64, 0, 0, 0, 0, 0, 16'777'216,
-        1'048'576, "rstar.server.srv-a", 0,    0};
+        1'048'576, "rstar.server.srv-a", 0,    0,       0};
     writer.write(st);
     ASSERT_TRUE(take_at_least(client, reader, got, 1));
     EXPECT_EQ(got[0].msg, st);

@@ -138,6 +138,7 @@ struct ServerInfo {
   std::string partition;
   std::uint32_t clients = 0;     ///< clients with work queued or running there
   std::uint64_t duplicates = 0;  ///< requests it ignored as already held
+  std::uint64_t abandoned = 0;   ///< queued requests it dropped because their client went away
   /// When the server wrote this status, by its clock (ns since the Unix epoch).
   std::int64_t updated_ns = 0;
 };

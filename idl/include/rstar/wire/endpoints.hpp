@@ -81,6 +81,9 @@ struct Received {
   bool alive = true;
   /// The writer's timestamp, ns since the Unix epoch.
   std::int64_t source_time_ns = 0;
+  /// The instance handle of the writer that sent it (DDS's publication handle), as
+  /// ReaderOf::matched_writers lists them.
+  std::uint64_t publication = 0;
 };
 
 /// Writes one topic's messages. Move-only; a moved-from endpoint may only be destroyed or assigned
@@ -134,6 +137,9 @@ class ReaderOf {
   void clear_listener();
   /// Writers currently matched.
   std::uint32_t matched() const;
+  /// The publication handles of the writers matched now: a writer that left (deleted, or its
+  /// process gone and its lease expired) is no longer listed.
+  std::vector<std::uint64_t> matched_writers() const;
   bool wait_for_writers(std::uint32_t count, std::chrono::nanoseconds timeout) const;
 
  private:

@@ -163,6 +163,7 @@ struct ServerStatusMsg {
   std::string partition;
   std::uint32_t clients = 0;     ///< clients with work queued or running
   std::uint64_t duplicates = 0;  ///< requests ignored as already held (same client + request id)
+  std::uint64_t abandoned = 0;   ///< queued requests dropped because their client went away
 
   friend bool operator==(const ServerStatusMsg&, const ServerStatusMsg&) = default;
 };

@@ -69,7 +69,14 @@ struct ServerCounters {
   /// queued or running here (the held one answers).
   std::uint64_t duplicates = 0;
   std::size_t clients = 0;  ///< clients with work queued or running
-  std::uint64_t maps = 0;   ///< maps currently held
+  /// Clients the server holds state for: those whose request writers are matched. A client that
+  /// goes away (its writers deleted, or a killed process's lease expired) is forgotten within a
+  /// status period: its queued requests are dropped unanswered (counted in abandoned), its
+  /// running ones finish and their replies go nowhere. PlanReply is keyless, so no reply
+  /// instance is left to dispose.
+  std::size_t known_clients = 0;
+  std::uint64_t abandoned = 0;  ///< queued requests dropped because their client went away
+  std::uint64_t maps = 0;       ///< maps currently held
   std::size_t queue_depth = 0;
   std::size_t in_flight = 0;
 };
