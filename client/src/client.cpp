@@ -495,13 +495,20 @@ struct Client::Impl {
         }
       }
       std::vector<std::string> gone;
+      // Deleted after the lock: deleting a writer waits for Cyclone's receive thread, whose reply
+      // listener may be waiting for the lock.
+      std::vector<std::shared_ptr<wire::RequestWriter>> retired;
       {
         std::lock_guard lock(mutex);
         for (const auto& s : got) {
           const std::string& server_id = s.msg.server_id;
           if (!s.alive) {
             servers.erase(server_id);
-            if (routes.erase(server_id) != 0) gone.push_back(server_id);
+            if (const auto r = routes.find(server_id); r != routes.end()) {
+              retired.push_back(std::move(r->second.writer));
+              routes.erase(r);
+              gone.push_back(server_id);
+            }
           } else if (s.problem.ok()) {
             ServerInfo info = detail::to_server_info(s.msg, s.source_time_ns);
             if (const auto r = routes.find(server_id); r != routes.end()) {
@@ -514,6 +521,7 @@ struct Client::Impl {
         }
       }
       servers_changed.notify_all();
+      retired.clear();
       if (!gone.empty()) fail_over(gone, Clock::now());
       got.clear();
     }
