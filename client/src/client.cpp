@@ -49,6 +49,11 @@ constexpr std::size_t kTakeBatch = 64;
 /// Longer timeouts are cut to this, so that deadlines stay far from the clock's limits.
 constexpr std::chrono::milliseconds kLongestTimeout = std::chrono::hours(24 * 365);
 constexpr std::intptr_t kStatusToken = 2;
+/// With several servers matched on the common partitions and no status seen yet, a request waits
+/// this long for one before it goes to all of them (servers older than scale-out publish none).
+constexpr auto kStatusGrace = 1s;
+/// A server whose request writer timed out is passed over this long.
+constexpr auto kStallPause = 2s;
 constexpr std::intptr_t kWakeToken = 3;
 
 struct Pending {
@@ -57,8 +62,12 @@ struct Pending {
   Clock::time_point deadline;
   /// Written to DDS (or being written). A request expires as lost once sent, no_server before.
   bool sent = false;
-  /// The message, while no server is matched yet.
-  std::optional<wire::PlanRequestMsg> unsent;
+  /// The message, kept for a re-send to another server.
+  std::shared_ptr<const wire::PlanRequestMsg> msg;
+  /// The server it was sent to; empty: the common partitions (or not sent yet).
+  std::string server;
+  /// Re-sends to another server after the one it was sent to went away.
+  std::uint32_t failovers = 0;
   /// What was asked, for the telemetry of a request refused before any search.
   std::uint64_t seed = 0;
   double weight = 0;
@@ -90,8 +99,8 @@ struct Client::Impl {
   Impl(Participant shared, ClientOptions opts)
       : participant(std::move(shared)),
         options(std::move(opts)),
-        requests(dds(), where()),
-        id(requests.guid()),
+        requests(std::make_shared<wire::RequestWriter>(dds(), where())),
+        id(requests->guid()),
         replies(dds(), replies_for(id)),
         cancels(dds(), where()),
         statuses(dds(), where()),
@@ -146,7 +155,91 @@ struct Client::Impl {
     return o;
   }
 
-  bool has_server() const { return requests.matched() > 0 && replies.matched() > 0; }
+  /// A live server the client has a route to: its status, its own partition and a writer there.
+  struct Route {
+    std::shared_ptr<wire::RequestWriter> writer;
+    ServerInfo info;
+    /// This client's requests sent there and not yet completed.
+    std::size_t outstanding = 0;
+    /// A write there timed out: not chosen before this.
+    Clock::time_point passed_over_until{};
+    /// The writer matches the server's reader (refreshed by the dispatcher, outside `mutex`).
+    bool matched = false;
+  };
+
+  /// Refreshes Route::matched for every route; not under `mutex` (see Links).
+  void refresh_routes() {
+    std::vector<std::pair<std::string, std::shared_ptr<wire::RequestWriter>>> writers;
+    {
+      std::lock_guard lock(mutex);
+      for (const auto& [server_id, route] : routes)
+        writers.emplace_back(server_id, route.writer);
+    }
+    std::vector<bool> matched;
+    for (const auto& [server_id, writer] : writers)
+      matched.push_back(writer->matched() > 0);
+    std::lock_guard lock(mutex);
+    for (std::size_t i = 0; i < writers.size(); ++i) {
+      const auto it = routes.find(writers[i].first);
+      if (it != routes.end() && it->second.writer == writers[i].second) {
+        it->second.matched = matched[i];
+      }
+    }
+  }
+
+  /// Picks where a registered request goes now and records it in `p` (under `mutex`): the least
+  /// loaded live server with a matched writer, or (allow_common, no route known) the common
+  /// partitions. nullptr: nowhere yet.
+  /// What DDS says is matched. Asked before taking `mutex`, never under it: a status call waits
+  /// for the entity's lock, which a blocked write holds, while the reply listener (on Cyclone's
+  /// receive thread, which also takes the acks the write waits for) needs `mutex`.
+  struct Links {
+    bool can_reply = false;            ///< the reply reader matches a server
+    std::uint32_t common_readers = 0;  ///< servers matched on the common partitions
+  };
+  Links links() const { return {replies.matched() > 0, requests->matched()}; }
+
+  std::shared_ptr<wire::RequestWriter> route_for(Pending& p, Clock::time_point now,
+                                                 bool allow_common, const Links& l) {
+    if (!l.can_reply) return nullptr;
+    if (options.choose_server) {
+      std::vector<std::pair<const std::string*, Route*>> best;
+      double best_load = 0;
+      for (auto& [server_id, route] : routes) {
+        if (!route.matched || route.passed_over_until > now) continue;
+        const double load =
+            static_cast<double>(route.info.queue_depth + route.info.in_flight + route.outstanding) /
+            std::max<std::uint32_t>(route.info.workers, 1);
+        if (best.empty() || load < best_load - 1e-9) {
+          best.clear();
+          best_load = load;
+        }
+        if (load <= best_load + 1e-9) best.emplace_back(&server_id, &route);
+      }
+      if (!best.empty()) {
+        // Equals in turn (by id: routes is ordered), so a burst between two statuses spreads.
+        const auto& [server_id, route] = best[turn++ % best.size()];
+        p.server = *server_id;
+        ++route->outstanding;
+        return route->writer;
+      }
+    }
+    p.server.clear();
+    if (!allow_common || (options.choose_server && !routes.empty())) return nullptr;
+    const std::uint32_t matched = l.common_readers;
+    if (matched == 0) return nullptr;
+    if (options.choose_server && matched > 1 && now - p.submitted < kStatusGrace) return nullptr;
+    return requests;
+  }
+
+  /// The request no longer counts against its server's load (under `mutex`).
+  void leave_route(Pending& p) {
+    if (p.server.empty()) return;
+    if (const auto it = routes.find(p.server); it != routes.end() && it->second.outstanding > 0) {
+      --it->second.outstanding;
+    }
+    p.server.clear();
+  }
 
   // ---- Submitting -----------------------------------------------------------------------------
 
@@ -169,19 +262,19 @@ struct Client::Impl {
       return ready(std::move(r));
     }
     // Throws std::invalid_argument for a cost model the wire cannot carry.
-    wire::PlanRequestMsg msg =
-        wire::to_request(request.query, detail::to_wire_grid(request.grid), 0, planning_ms);
-    msg.client_id = id;
+    auto msg = std::make_shared<wire::PlanRequestMsg>(
+        wire::to_request(request.query, detail::to_wire_grid(request.grid), 0, planning_ms));
+    msg->client_id = id;
 
-    const bool send_now = has_server();
     Pending p;
     p.submitted = submitted;
     p.deadline = submitted + timeout;
-    p.sent = send_now;
     p.seed = request.query.seed;
     p.weight = request.query.weight;
     std::future<Result> future = p.promise.get_future();
     bool need_wake = false;
+    std::shared_ptr<wire::RequestWriter> writer;
+    const Links l = links();
     {
       std::lock_guard lock(mutex);
       if (stopping) throw std::logic_error("plan on a client being destroyed");
@@ -196,9 +289,11 @@ struct Client::Impl {
           request_id = next_id.fetch_add(1, std::memory_order_relaxed);
         } while (pending.contains(request_id));
       }
-      msg.request_id = request_id;
-      if (!send_now) {
-        p.unsent = std::move(msg);
+      msg->request_id = request_id;
+      p.msg = msg;
+      writer = route_for(p, submitted, true, l);
+      p.sent = writer != nullptr;
+      if (!p.sent) {
         ++unsent;
         need_wake = true;
       }
@@ -207,16 +302,17 @@ struct Client::Impl {
       pending.emplace(request_id, std::move(p));
     }
     if (need_wake) wake.trigger();
-    if (send_now) send(msg);
+    if (writer) send(*writer, *msg);
     return future;
   }
 
   /// Writes a registered request; a write DDS refuses completes it at once.
-  void send(const wire::PlanRequestMsg& msg) {
+  void send(wire::RequestWriter& writer, const wire::PlanRequestMsg& msg) {
     try {
-      requests.write(msg);
+      writer.write(msg);
     } catch (const wire::dds::Error& e) {
       if (e.code() == wire::dds::Error::kTimeout) {
+        if (resend_elsewhere(msg.request_id)) return;
         fail(msg.request_id, Status::busy,
              "the servers' request queues are full (the write timed out): retry later");
       } else {
@@ -227,6 +323,33 @@ struct Client::Impl {
     } catch (const std::exception& e) {
       fail(msg.request_id, Status::internal, std::string("sending the request: ") + e.what());
     }
+  }
+
+  /// A write to a chosen server timed out: that server takes nothing (its queue is full, or it
+  /// died and its lease has not run out yet). It is passed over for a while and the request goes
+  /// to another live server if there is one; false when there is none.
+  bool resend_elsewhere(std::uint64_t request_id) {
+    const Links l = links();
+    std::shared_ptr<wire::RequestWriter> writer;
+    std::shared_ptr<const wire::PlanRequestMsg> msg;
+    {
+      std::lock_guard lock(mutex);
+      const auto it = pending.find(request_id);
+      if (it == pending.end() || it->second.server.empty()) return false;
+      Pending& p = it->second;
+      const auto now = Clock::now();
+      if (const auto r = routes.find(p.server); r != routes.end()) {
+        r->second.passed_over_until = now + kStallPause;
+      }
+      leave_route(p);
+      if (p.deadline <= now) return false;
+      writer = route_for(p, now, false, l);
+      if (!writer) return false;
+      ++p.failovers;
+      msg = p.msg;
+    }
+    send(*writer, *msg);
+    return true;
   }
 
   void cancel(std::uint64_t request_id) {
@@ -241,6 +364,7 @@ struct Client::Impl {
         pending.erase(it);
         deadlines.erase({unsent_entry->deadline, request_id});
         --unsent;
+        leave_route(*unsent_entry);
       }
     }
     if (!unsent_entry) {
@@ -273,7 +397,8 @@ struct Client::Impl {
     Pending p = std::move(it->second);
     pending.erase(it);
     deadlines.erase({p.deadline, request_id});
-    if (p.unsent) --unsent;
+    if (!p.sent) --unsent;
+    leave_route(p);
     return p;
   }
 
@@ -282,6 +407,7 @@ struct Client::Impl {
     if (!p) return false;
     r.request_id = request_id;
     r.latency = since(p->submitted, now);
+    r.failovers = p->failovers;
     if (refused_before_search(r.status)) {
       r.telemetry.seed = p->seed;
       r.telemetry.weight = p->weight;
@@ -306,6 +432,7 @@ struct Client::Impl {
         wake.clear();
         take_replies();
         take_statuses();
+        refresh_routes();
         expire(Clock::now());
         flush_unsent();
         Clock::time_point wake_at;
@@ -353,19 +480,86 @@ struct Client::Impl {
   void take_statuses() {
     std::vector<wire::Received<wire::ServerStatusMsg>> got;
     while (statuses.take(got, kTakeBatch) > 0) {
+      // Writers for servers not routed yet, made outside the lock (they are DDS entities).
+      std::map<std::string, std::shared_ptr<wire::RequestWriter>> made;
+      if (options.choose_server) {
+        std::set<std::string> known;
+        {
+          std::lock_guard lock(mutex);
+          for (const auto& [server_id, route] : routes)
+            known.insert(server_id);
+        }
+        for (const auto& s : got) {
+          if (!s.alive || !s.problem.ok() || s.msg.partition.empty()) continue;
+          if (known.contains(s.msg.server_id) || made.contains(s.msg.server_id)) continue;
+          wire::EndpointOptions o;
+          o.partitions = {s.msg.partition};
+          made.emplace(s.msg.server_id, std::make_shared<wire::RequestWriter>(dds(), o));
+        }
+      }
+      std::vector<std::string> gone;
+      // Deleted after the lock: deleting a writer waits for Cyclone's receive thread, whose reply
+      // listener may be waiting for the lock.
+      std::vector<std::shared_ptr<wire::RequestWriter>> retired;
       {
         std::lock_guard lock(mutex);
         for (const auto& s : got) {
+          const std::string& server_id = s.msg.server_id;
           if (!s.alive) {
-            servers.erase(s.msg.server_id);
+            servers.erase(server_id);
+            if (const auto r = routes.find(server_id); r != routes.end()) {
+              retired.push_back(std::move(r->second.writer));
+              routes.erase(r);
+              gone.push_back(server_id);
+            }
           } else if (s.problem.ok()) {
-            servers[s.msg.server_id] = detail::to_server_info(s.msg, s.source_time_ns);
+            ServerInfo info = detail::to_server_info(s.msg, s.source_time_ns);
+            if (const auto r = routes.find(server_id); r != routes.end()) {
+              r->second.info = info;
+            } else if (const auto m = made.find(server_id); m != made.end()) {
+              routes.emplace(server_id, Route{m->second, info, 0, {}, false});
+            }
+            servers[server_id] = std::move(info);
           }
         }
       }
       servers_changed.notify_all();
+      retired.clear();
+      if (!gone.empty()) fail_over(gone, Clock::now());
       got.clear();
     }
+  }
+
+  /// Requests outstanding on servers that went away: re-sent (same ids) to another live server
+  /// while their deadline allows, else ended server_lost.
+  void fail_over(const std::vector<std::string>& gone, Clock::time_point now) {
+    std::vector<std::pair<std::shared_ptr<wire::RequestWriter>,
+                          std::shared_ptr<const wire::PlanRequestMsg>>>
+        resend;
+    std::vector<std::uint64_t> lost_ids;
+    const Links l = links();
+    {
+      std::lock_guard lock(mutex);
+      for (auto& [request_id, p] : pending) {
+        if (!p.sent || p.server.empty()) continue;
+        if (std::find(gone.begin(), gone.end(), p.server) == gone.end()) continue;
+        p.server.clear();  // its route is gone already
+        std::shared_ptr<wire::RequestWriter> writer;
+        if (p.deadline > now) writer = route_for(p, now, false, l);
+        if (writer) {
+          ++p.failovers;
+          resend.emplace_back(std::move(writer), p.msg);
+        } else {
+          lost_ids.push_back(request_id);
+        }
+      }
+    }
+    for (const std::uint64_t request_id : lost_ids) {
+      fail(request_id, Status::server_lost,
+           "the server it was sent to went away and no other live server could take it");
+    }
+    for (const auto& [writer, msg] : resend)
+      send(*writer, *msg);
   }
 
   void expire(Clock::time_point now) {
@@ -377,7 +571,8 @@ struct Client::Impl {
         deadlines.erase(deadlines.begin());
         const auto it = pending.find(request_id);
         if (it == pending.end()) continue;
-        if (it->second.unsent) --unsent;
+        if (!it->second.sent) --unsent;
+        leave_route(it->second);
         due.emplace_back(request_id, std::move(it->second));
         pending.erase(it);
       }
@@ -402,21 +597,25 @@ struct Client::Impl {
   }
 
   void flush_unsent() {
-    if (!has_server()) return;
-    std::vector<wire::PlanRequestMsg> now_sendable;
+    std::vector<std::pair<std::shared_ptr<wire::RequestWriter>,
+                          std::shared_ptr<const wire::PlanRequestMsg>>>
+        now_sendable;
+    const Links l = links();
     {
       std::lock_guard lock(mutex);
       if (unsent == 0) return;
+      const auto now = Clock::now();
       for (auto& [request_id, p] : pending) {
-        if (!p.unsent) continue;
-        now_sendable.push_back(std::move(*p.unsent));
-        p.unsent.reset();
+        if (p.sent) continue;
+        auto writer = route_for(p, now, true, l);
+        if (!writer) continue;
         p.sent = true;
+        --unsent;
+        now_sendable.emplace_back(std::move(writer), p.msg);
       }
-      unsent = 0;
     }
-    for (const auto& msg : now_sendable)
-      send(msg);
+    for (const auto& [writer, msg] : now_sendable)
+      send(*writer, *msg);
   }
 
   std::string partitions_text() const {
@@ -431,7 +630,8 @@ struct Client::Impl {
   // dispatcher starts last.
   Participant participant;
   ClientOptions options;
-  wire::RequestWriter requests;
+  /// On the common partitions; its GUID is the client id, whichever writer sends a request.
+  std::shared_ptr<wire::RequestWriter> requests;
   wire::Guid id;  ///< this client's id: its request writer's GUID
   wire::ReplyReader replies;
   wire::CancelWriter cancels;
@@ -449,6 +649,9 @@ struct Client::Impl {
   /// When the dispatcher means to wake next: a request due earlier must wake it.
   Clock::time_point planned_wake = Clock::time_point::min();
   std::map<std::string, ServerInfo> servers;
+  /// The live servers with a partition of their own, by id.
+  std::map<std::string, Route> routes;
+  std::uint64_t turn = 0;
   bool stopping = false;
   std::atomic<std::uint64_t> next_id{1};
   std::atomic<std::uint64_t> dropped{0};
@@ -516,13 +719,13 @@ void Client::withdraw_map(const std::string& id) {
 
 bool Client::wait_for_server(std::chrono::milliseconds timeout) {
   const auto deadline = Clock::now() + timeout;
-  if (!impl_->requests.wait_for_readers(1, timeout)) return false;
+  if (!impl_->requests->wait_for_readers(1, timeout)) return false;
   const auto left = std::max(Clock::duration::zero(), deadline - Clock::now());
   return impl_->replies.wait_for_writers(1, left);
 }
 
 std::size_t Client::matched_servers() const {
-  return std::min(impl_->requests.matched(), impl_->replies.matched());
+  return std::min(impl_->requests->matched(), impl_->replies.matched());
 }
 
 std::vector<ServerInfo> Client::servers(std::chrono::milliseconds settle) {
