@@ -101,7 +101,7 @@ struct Client::Impl {
         options(std::move(opts)),
         requests(std::make_shared<wire::RequestWriter>(dds(), where())),
         id(requests->guid()),
-        replies(dds(), replies_for(id)),
+        replies(std::in_place, dds(), replies_for(id)),
         cancels(dds(), where()),
         statuses(dds(), where()),
         maps(dds(), where()),
@@ -112,18 +112,23 @@ struct Client::Impl {
     // the callback touches exists. The dispatcher still takes any it finds on its rounds.
     waitset.attach(statuses.condition(), kStatusToken);
     waitset.attach(wake, kWakeToken);
-    replies.set_listener([this] { take_replies(); });
+    replies->set_listener([this] { take_replies(); });
     dispatcher = std::thread([this] { dispatch(); });
   }
 
   ~Impl() {
-    replies.clear_listener();  // waits for a callback in progress; none starts after
+    replies->clear_listener();  // waits for a callback in progress; none starts after
     {
       std::lock_guard lock(mutex);
       stopping = true;
     }
     wake.trigger();
     dispatcher.join();
+    // The reply reader goes first: once nobody takes from it, late replies (a duplicate after a
+    // failover, an answer to a request given up) fill its keep-all history, and Cyclone's receive
+    // thread then waits for room that never comes, so that deleting the other entities (the map
+    // writer's) hung. Seen as a rare hang of rstar-client at exit with two servers.
+    replies.reset();
     std::unordered_map<std::uint64_t, Pending> left;
     {
       std::lock_guard lock(mutex);
@@ -197,7 +202,7 @@ struct Client::Impl {
     bool can_reply = false;            ///< the reply reader matches a server
     std::uint32_t common_readers = 0;  ///< servers matched on the common partitions
   };
-  Links links() const { return {replies.matched() > 0, requests->matched()}; }
+  Links links() const { return {replies->matched() > 0, requests->matched()}; }
 
   std::shared_ptr<wire::RequestWriter> route_for(Pending& p, Clock::time_point now,
                                                  bool allow_common, const Links& l) {
@@ -457,7 +462,7 @@ struct Client::Impl {
 
   void take_replies() {
     std::vector<wire::Received<wire::PlanReplyMsg>> got;
-    while (replies.take(got, kTakeBatch) > 0) {
+    while (replies->take(got, kTakeBatch) > 0) {
       const auto now = Clock::now();
       for (auto& reply : got) {
         const std::uint64_t request_id = reply.msg.request_id;
@@ -633,7 +638,8 @@ struct Client::Impl {
   /// On the common partitions; its GUID is the client id, whichever writer sends a request.
   std::shared_ptr<wire::RequestWriter> requests;
   wire::Guid id;  ///< this client's id: its request writer's GUID
-  wire::ReplyReader replies;
+  /// Optional only to be deleted first (see ~Impl).
+  std::optional<wire::ReplyReader> replies;
   wire::CancelWriter cancels;
   wire::StatusReader statuses;
   wire::MapWriter maps;
@@ -721,11 +727,11 @@ bool Client::wait_for_server(std::chrono::milliseconds timeout) {
   const auto deadline = Clock::now() + timeout;
   if (!impl_->requests->wait_for_readers(1, timeout)) return false;
   const auto left = std::max(Clock::duration::zero(), deadline - Clock::now());
-  return impl_->replies.wait_for_writers(1, left);
+  return impl_->replies->wait_for_writers(1, left);
 }
 
 std::size_t Client::matched_servers() const {
-  return std::min(impl_->requests->matched(), impl_->replies.matched());
+  return std::min(impl_->requests->matched(), impl_->replies->matched());
 }
 
 std::vector<ServerInfo> Client::servers(std::chrono::milliseconds settle) {
