@@ -3,9 +3,9 @@
 // rstar-client binary in host c. Plans cross the bridge, every request is answered, both servers
 // are seen serving, and when the server in a is killed the one in b goes on serving.
 //
-// With today's servers both servers of the common partition plan every request and the client
-// keeps the first reply; the places where scale-out adds "each request planned once" are marked
-// SCALE-OUT below.
+// The servers split the work (each client sends each request to one server it chose from the
+// ServerStatus topic): every request is planned once across a and b. A load run from c during which
+// a is killed with SIGKILL fails over to b: every request is still answered ok.
 
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -114,8 +114,8 @@ TEST(MultiHost, ServersInTwoHostsServeAClientInAThirdAndSurviveLosingOne) {
       << plan.err;
 
   // Load from c: every request answered ok, each reply from a server in a or b. The grids travel
-  // inline: with --map-ref and two servers that both plan, a server that has not yet received the
-  // map answers unknown_map before the other's ok, and today's client keeps the first reply.
+  // inline: `load --map-ref` waits only until one server holds each map (README, Limits), and the
+  // other may still answer unknown_map for the first requests.
   constexpr int kRequests = 60;
   const Load both = load(
       hosts, "c",
@@ -157,13 +157,39 @@ TEST(MultiHost, ServersInTwoHostsServeAClientInAThirdAndSurviveLosingOne) {
   EXPECT_NE(seen[id_a].value("host", ""), "");
   std::printf("multihost: served a %lld, b %lld (of %d + 1 requests)\n",
               static_cast<long long>(served_a), static_cast<long long>(served_b), kRequests);
-  // SCALE-OUT: once servers split the work, each request is planned once:
-  //   EXPECT_EQ(served_a + served_b, kRequests + 1 /* the first plan */);
-  // (today both servers plan every request, so served_a == served_b == every request.)
+  // Each request planned once, by one of them (the plan, then the load).
+  EXPECT_EQ(served_a + served_b, kRequests + 1);
 
-  // The server in a dies without a word (SIGKILL); b goes on serving every request from c.
+  // The server in a dies without a word (SIGKILL) while c keeps 4 requests in flight: the ones
+  // a held are sent again to b once a's liveliness lapses, and every request is answered ok.
+  constexpr int kFailoverRequests = 3000;
+  auto running =
+      hosts.spawn("c", {RSTAR_CLIENT_BINARY, "load", "--domain", kDomain, "-f", "json", "-q",
+                        "--server-wait-ms", "60000", "--testbed", "rect", "--testbed-count", "4",
+                        "-n", std::to_string(kFailoverRequests), "-c", "4"});
+  // Kill a once it has taken a share of this run.
+  seen = await_servers(hosts, "c", [&](const auto& s) { return served(s, id_a) > served_a + 20; });
+  EXPECT_GT(served(seen, id_a), served_a + 20) << "server a took no part in the run";
   server_a->signal(SIGKILL);
   EXPECT_FALSE(server_a->wait_exit(kPatience).has_value());  // killed by a signal
+  const std::optional<int> load_exit = running->wait_exit(kPatience * 4);
+  ASSERT_EQ(load_exit, 0) << running->out() << running->err();
+  const json failover = json::parse(running->out(), nullptr, /*allow_exceptions=*/false);
+  EXPECT_EQ(failover.value("requests", 0), kFailoverRequests);
+  EXPECT_EQ(ok_count(failover), kFailoverRequests) << running->out();
+  EXPECT_EQ(failover.value("lost", -1), 0);
+  EXPECT_EQ(failover.value("failed_server_lost", -1), 0);
+  EXPECT_GT(failover.value("after_failover", 0), 0) << "no request was in flight at a?";
+  EXPECT_EQ(failover.value("first_server", 0) + failover.value("after_failover", 0),
+            kFailoverRequests);
+  std::printf(
+      "multihost: kill -9 of a mid-run: %d requests, %lld by the first server, %lld after "
+      "failover, replies from %s\n",
+      kFailoverRequests, static_cast<long long>(failover.value("first_server", 0LL)),
+      static_cast<long long>(failover.value("after_failover", 0LL)),
+      failover["servers"].dump().c_str());
+
+  // b alone goes on serving every request from c.
   const Load after = load(
       hosts, "c",
       {"--testbed", "rect", "--testbed-count", "4", "-n", std::to_string(kRequests), "-c", "4"});
@@ -171,9 +197,6 @@ TEST(MultiHost, ServersInTwoHostsServeAClientInAThirdAndSurviveLosingOne) {
   EXPECT_EQ(ok_count(after.report), kRequests);
   EXPECT_EQ(after.report.value("lost", -1), 0);
   EXPECT_EQ(after.report["servers"].value(id_b, 0), kRequests) << after.report["servers"].dump();
-  // SCALE-OUT: requests in flight at a when it died are answered by b (failover): start a load
-  // here, kill a mid-run, and expect every request ok with none lost.
-
   // The server in a disappears from c's view (its liveliness lease ends); b is still there.
   seen = await_servers(hosts, "c", [&](const auto& s) { return !s.count(id_a) && s.count(id_b); });
   EXPECT_FALSE(seen.count(id_a));
