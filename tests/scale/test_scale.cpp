@@ -368,9 +368,27 @@ TEST(Scale, AClientKilledMidRunLeavesNothingBehindOnTheServer) {
   // A real rstar-client load with far more in flight than the one worker plans (A* across a
   // 3001² grid), on the 2 s lease: its queue is long when it dies.
   Child load(RSTAR_CLIENT_BINARY,
-             {"load", "--domain", std::to_string(kDomain), "--partition", partition, "--testbed",
-              "rect", "--testbed-count", "1", "--testbed-size", "3001", "--map-ref", "-a", "astar",
-              "-c", "48", "-d", "120", "-q"},
+             {"load",
+              "--domain",
+              std::to_string(kDomain),
+              "--partition",
+              partition,
+              "--testbed",
+              "rect",
+              "--testbed-count",
+              "1",
+              "--testbed-size",
+              "3001",
+              "--map-ref",
+              "-a",
+              "astar",
+              "-c",
+              "48",
+              "-d",
+              "120",
+              "-q",
+              "--server-wait-ms",
+              "120000"},
              {kShortLease});
   ASSERT_TRUE(load.started());
   Client observer(options_for(kDomain, partition));  // reads statuses, sends nothing

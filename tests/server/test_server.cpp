@@ -250,15 +250,22 @@ TEST(Server, AShortTimeoutTimesOutWhilePlanning) {
   ASSERT_TRUE(h.server.wait_until([](const ServerCounters& c) { return c.in_flight == 1; }, kWait));
   h.client.cancel(1);
   ASSERT_TRUE(h.client.reply_to(1));
-  // 300 ms: well past the conversion of its grid (milliseconds), far short of the search (about a
-  // second on a quiet machine, release build; a budget of 1000 ms was once met by the search).
+  // Well past the conversion of its grid, far short of the search: in a release build the
+  // conversion takes milliseconds and the search about a second on a quiet machine (a budget of
+  // 1000 ms was once met by the search); a sanitizer build is 5-20 times slower at both.
+#ifdef RSTAR_SANITIZED
+  constexpr std::uint32_t kBudgetMs = 3000;
+#else
+  constexpr std::uint32_t kBudgetMs = 300;
+#endif
   wire::PlanRequestMsg request = test::slow_request(2);
-  request.timeout_ms = 300;
+  request.timeout_ms = kBudgetMs;
   h.client.send(request);
   const auto reply = h.client.reply_to(2);
   ASSERT_TRUE(reply);
   EXPECT_EQ(reply->status, StatusCode::timeout) << reply->message;
-  EXPECT_THAT(reply->message, HasSubstr("deadline of 300 ms reached"));
+  EXPECT_THAT(reply->message,
+              HasSubstr("deadline of " + std::to_string(kBudgetMs) + " ms reached"));
   EXPECT_THAT(reply->message, HasSubstr("of planning"));
   EXPECT_GT(reply->telemetry.expansions, 0u);
   EXPECT_TRUE(reply->path.empty());
