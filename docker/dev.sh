@@ -70,9 +70,11 @@ demo() {
   echo "== A* on the same grid, for reference"
   "$client" plan --domain "$domain" --map "$tmp/rect.map" --start 0,250 --goal 500,250 --algorithm astar
   if [ -f "$map" ]; then
-    echo "== A* and R* over DDS on Moving AI Berlin_0_512 (octile costs), first 5 problems of its scenario file"
-    "$client" scen --domain "$domain" --map "$map" --costs octile --algorithm astar --limit 5
-    "$client" scen --domain "$domain" --map "$map" --costs octile --algorithm rstar --limit 5
+    # The scenario's last 5 problems: its longest bucket (the first ones are a few cells long).
+    { head -n 1 "$map.scen" && tail -n 5 "$map.scen"; } >"$tmp/berlin_long.scen"
+    echo "== A* and R* over DDS on Moving AI Berlin_0_512 (octile costs), the 5 longest problems of its scenario file"
+    "$client" scen --domain "$domain" --map "$map" --scen "$tmp/berlin_long.scen" --costs octile --algorithm astar
+    "$client" scen --domain "$domain" --map "$map" --scen "$tmp/berlin_long.scen" --costs octile --algorithm rstar
   fi
   echo "== the server's status after the job"
   "$client" status --domain "$domain" --wait-ms 3000
