@@ -11,6 +11,7 @@
 #include <optional>
 #include <stdexcept>
 #include <thread>
+#include <variant>
 
 #include "cli/commands.hpp"
 #include "cli/input.hpp"
@@ -24,9 +25,14 @@ using Clock = std::chrono::steady_clock;
 /// The longest pause between two sends of a refused request (LoadOptions::retry_refused).
 constexpr auto kMaxRetryPause = std::chrono::milliseconds(100);
 
-/// The service refused the request without planning it, and another send may succeed.
-bool refused(client::Status status) {
-  return status == client::Status::busy || status == client::Status::shutting_down;
+/// The service refused the request without planning it, and another send may succeed: busy or
+/// shutting down; or, for a map reference, unknown_map — the workload's maps were published and
+/// held by a server before the run, so a server without it has not received it yet (with several
+/// servers, the one chosen need not be the one that confirmed it).
+bool refused(client::Status status, const client::Request& request) {
+  return status == client::Status::busy || status == client::Status::shutting_down ||
+         (status == client::Status::unknown_map &&
+          std::holds_alternative<client::MapRef>(request.grid));
 }
 
 std::int64_t micros(Clock::duration d) {
@@ -167,7 +173,7 @@ void closed_loop_slot(Run& run) {
       Clock::time_point sent = first_sent;
       client::Result result = run.service().plan(request, run.options().reply_wait);
       auto pause = std::chrono::milliseconds(1);
-      while (run.options().retry_refused && refused(result.status) && !run.stopping() &&
+      while (run.options().retry_refused && refused(result.status, request) && !run.stopping() &&
              Clock::now() - first_sent < run.options().reply_wait) {
         std::this_thread::sleep_for(pause);
         pause = std::min(pause * 2, kMaxRetryPause);

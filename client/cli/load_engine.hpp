@@ -100,9 +100,10 @@ struct LoadOptions {
   std::chrono::microseconds warmup{0};
   /// Each request's deadline: no reply by then is Status::lost.
   std::chrono::milliseconds reply_wait{70'000};
-  /// Closed loop: a request refused with busy or shutting_down is sent again (after a short,
-  /// growing pause) instead of being handed to the observer, until it is planned, the run stops,
-  /// or its first send is `reply_wait` old. For drivers that need every problem's answer (the
+  /// Closed loop: a request refused with busy or shutting_down — or, by map reference, with
+  /// unknown_map (a server the map has not reached yet) — is sent again (after a short, growing
+  /// pause) instead of being handed to the observer, until it is planned, the run stops, or its
+  /// first send is `reply_wait` old. For drivers that need every problem's answer (the
   /// experiment); a load test wants to see refusals.
   bool retry_refused = false;
   PlannerOptions planner;

@@ -16,6 +16,7 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "../client_dds/client_dds_util.hpp"
@@ -397,6 +398,39 @@ TEST_F(LoadDds, TheEngineAsALibraryWithAQueryPerProblem) {
     const core::PlanResult local = engine.plan(workload.grids[p.grid].grid, *p.query, {});
     client::test::expect_same_telemetry(s.telemetry, local.telemetry);
   }
+}
+
+TEST_F(LoadDds, WithRetryRefusedAMapThatHasNotArrivedYetIsWaitedFor) {
+  // A request by reference to a map the server does not hold yet (with several servers: the one
+  // chosen is not the one that confirmed the map) is answered unknown_map; with retry_refused the
+  // engine sends it again until the map has arrived. The map is published 300 ms into the run.
+  const std::uint32_t domain = 227;
+  const std::string partition = unique_partition();
+  const auto server = start_server(server_options(domain, partition, 1));
+  client::Client service(client::test::client_options(domain, partition));
+  ASSERT_TRUE(service.wait_for_server(client::test::kPatience));
+
+  core::TestbedOptions o;
+  o.size = 101;
+  Workload workload = testbed_workload(core::TestbedType::rect, 1, 1, o);
+  const std::string map_id = "late/" + std::to_string(::getpid());
+  workload.grids.at(0).source = client::MapRef{map_id, 1};
+  LoadOptions options;
+  options.concurrency = 2;
+  options.requests = 20;
+  options.retry_refused = true;
+  std::size_t not_ok = 0;
+  std::thread publisher([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    service.publish_map(map_id, 1, workload.grids.at(0).grid);
+  });
+  const LoadRunInfo info = run_load(service, workload, options, [&](const LoadSample& s) {
+    if (s.status != client::Status::ok) ++not_ok;
+  });
+  publisher.join();
+  EXPECT_EQ(info.measured_requests, 20u);
+  EXPECT_EQ(not_ok, 0u);
+  EXPECT_GT(info.retried_requests, 0u) << "the map was there before the first request?";
 }
 
 TEST_F(LoadDds, WithRetryRefusedABusyServerStillPlansEveryRequestOnce) {
