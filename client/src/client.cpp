@@ -50,8 +50,9 @@ constexpr std::size_t kTakeBatch = 64;
 constexpr std::chrono::milliseconds kLongestTimeout = std::chrono::hours(24 * 365);
 constexpr std::intptr_t kStatusToken = 2;
 /// With several servers matched on the common partitions and no status seen yet, a request waits
-/// this long for one before it goes to all of them (servers older than scale-out publish none).
-constexpr auto kStatusGrace = 1s;
+/// this long for one before it goes to all of them (servers older than scale-out publish none;
+/// a status normally arrives within milliseconds of discovery, seconds in a sanitizer build).
+constexpr auto kStatusGrace = 5s;
 /// A server whose request writer timed out is passed over this long.
 constexpr auto kStallPause = 2s;
 constexpr std::intptr_t kWakeToken = 3;

@@ -5,9 +5,6 @@ rstar_add_test(server_units_test test_units.cpp
   LIBS rstar_server_internal GTest::gmock Threads::Threads)
 rstar_add_test(server_test test_server.cpp ../wire/tsan_suppressions.cpp
   LIBS rstar::server rstar::wire GTest::gmock Threads::Threads)
-if(RSTAR_SANITIZE)
-  target_compile_definitions(server_test PRIVATE RSTAR_SANITIZED)  # a timeout test's budget
-endif()
 rstar_add_test(server_binary_test test_binary.cpp ../wire/tsan_suppressions.cpp
   LIBS rstar::server rstar::wire GTest::gmock Threads::Threads)
 add_dependencies(server_binary_test rstar-server)

@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -250,22 +251,28 @@ TEST(Server, AShortTimeoutTimesOutWhilePlanning) {
   ASSERT_TRUE(h.server.wait_until([](const ServerCounters& c) { return c.in_flight == 1; }, kWait));
   h.client.cancel(1);
   ASSERT_TRUE(h.client.reply_to(1));
-  // Well past the conversion of its grid, far short of the search: in a release build the
-  // conversion takes milliseconds and the search about a second on a quiet machine (a budget of
-  // 1000 ms was once met by the search); a sanitizer build is 5-20 times slower at both.
-#ifdef RSTAR_SANITIZED
-  constexpr std::uint32_t kBudgetMs = 3000;
-#else
-  constexpr std::uint32_t kBudgetMs = 300;
-#endif
-  wire::PlanRequestMsg request = test::slow_request(2);
-  request.timeout_ms = kBudgetMs;
-  h.client.send(request);
-  const auto reply = h.client.reply_to(2);
-  ASSERT_TRUE(reply);
-  EXPECT_EQ(reply->status, StatusCode::timeout) << reply->message;
+  // The budget must lie past the conversion of the grid (it counts: the deadline runs from
+  // arrival) and short of the search. Both depend on the build and the machine (release: a few ms
+  // and about a second; ASan finished the search within 3 s; TSan converts for over 300 ms), so
+  // budgets are tried in turn until one ends inside the search. Each miss says which side it fell
+  // on: "passed while queued" (too short) or a finished search (too long).
+  std::optional<wire::PlanReplyMsg> reply;
+  std::uint32_t budget_ms = 0;
+  std::uint64_t id = 2;
+  std::string misses;
+  for (const std::uint32_t budget : {300u, 150u, 600u, 75u, 1200u, 40u, 2400u}) {
+    wire::PlanRequestMsg request = test::slow_request(id);
+    request.timeout_ms = budget;
+    h.client.send(request);
+    reply = h.client.reply_to(id++);
+    ASSERT_TRUE(reply);
+    budget_ms = budget;
+    if (reply->status == StatusCode::timeout && reply->telemetry.expansions > 0) break;
+    misses += std::to_string(budget) + " ms: " + reply->message + "\n";
+  }
+  EXPECT_EQ(reply->status, StatusCode::timeout) << misses << reply->message;
   EXPECT_THAT(reply->message,
-              HasSubstr("deadline of " + std::to_string(kBudgetMs) + " ms reached"));
+              HasSubstr("deadline of " + std::to_string(budget_ms) + " ms reached"));
   EXPECT_THAT(reply->message, HasSubstr("of planning"));
   EXPECT_GT(reply->telemetry.expansions, 0u);
   EXPECT_TRUE(reply->path.empty());
