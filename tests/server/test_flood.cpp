@@ -26,6 +26,7 @@
 
 #include "rstar/wire/convert.hpp"
 #include "rstar/wire/endpoints.hpp"
+#include "server_process.hpp"
 #include "server_test_util.hpp"
 
 extern char** environ;
@@ -36,6 +37,8 @@ namespace {
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
 using test::kPatience;
+using test::rss_kb;
+using test::ServerProcess;
 using test::TestClient;
 using wire::StatusCode;
 
@@ -45,56 +48,6 @@ std::size_t flood_size() {
   if (const char* v = std::getenv("RSTAR_FLOOD_REQUESTS")) return std::stoul(v);
   return 100'000;
 }
-
-/// Resident set of a process, in kB (VmRSS).
-long rss_kb(pid_t pid) {
-  std::ifstream status("/proc/" + std::to_string(pid) + "/status");
-  std::string key;
-  while (status >> key) {
-    if (key == "VmRSS:") {
-      long kb = 0;
-      status >> kb;
-      return kb;
-    }
-    status.ignore(1 << 20, '\n');
-  }
-  return -1;
-}
-
-/// rstar-server as a child process; SIGKILLed if the test leaves it running.
-class ServerProcess {
- public:
-  explicit ServerProcess(const std::vector<std::string>& args) {
-    std::vector<std::string> all = {RSTAR_SERVER_BINARY};
-    all.insert(all.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    for (auto& s : all)
-      argv.push_back(s.data());
-    argv.push_back(nullptr);
-    if (posix_spawn(&pid_, argv[0], nullptr, nullptr, argv.data(), environ) != 0) pid_ = -1;
-  }
-  ~ServerProcess() {
-    if (pid_ > 0) {
-      ::kill(pid_, SIGKILL);
-      ::waitpid(pid_, nullptr, 0);
-    }
-  }
-  ServerProcess(const ServerProcess&) = delete;
-  ServerProcess& operator=(const ServerProcess&) = delete;
-  pid_t pid() const { return pid_; }
-  /// SIGTERM, then the exit code (-1 when it did not exit normally).
-  int stop() {
-    ::kill(pid_, SIGTERM);
-    int status = 0;
-    while (::waitpid(pid_, &status, 0) < 0 && errno == EINTR) {
-    }
-    pid_ = -1;
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  }
-
- private:
-  pid_t pid_ = -1;
-};
 
 /// The hostile requests, each wrong in its own way, and the status each must get.
 struct Hostile {

@@ -37,6 +37,7 @@
 
 #include "c_convert.hpp"
 #include "rstar/wire/endpoints.hpp"
+#include "server_process.hpp"
 #include "server_test_util.hpp"
 #include "typed.hpp"
 
@@ -48,6 +49,8 @@ namespace {
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
 using test::kPatience;
+using test::rss_kb;
+using test::ServerProcess;
 using test::TestClient;
 using wire::StatusCode;
 namespace dds = wire::dds;
@@ -59,57 +62,10 @@ std::size_t garbage_size() {
   return 24'000;
 }
 
-long rss_kb(pid_t pid) {
-  std::ifstream status("/proc/" + std::to_string(pid) + "/status");
-  std::string key;
-  while (status >> key) {
-    if (key == "VmRSS:") {
-      long kb = 0;
-      status >> kb;
-      return kb;
-    }
-    status.ignore(1 << 20, '\n');
-  }
-  return -1;
-}
-
 bool alive(pid_t pid) {
   int status = 0;
   return ::waitpid(pid, &status, WNOHANG) == 0;
 }
-
-class ServerProcess {
- public:
-  explicit ServerProcess(const std::vector<std::string>& args) {
-    std::vector<std::string> all = {RSTAR_SERVER_BINARY};
-    all.insert(all.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    for (auto& s : all)
-      argv.push_back(s.data());
-    argv.push_back(nullptr);
-    if (posix_spawn(&pid_, argv[0], nullptr, nullptr, argv.data(), environ) != 0) pid_ = -1;
-  }
-  ~ServerProcess() {
-    if (pid_ > 0) {
-      ::kill(pid_, SIGKILL);
-      ::waitpid(pid_, nullptr, 0);
-    }
-  }
-  ServerProcess(const ServerProcess&) = delete;
-  ServerProcess& operator=(const ServerProcess&) = delete;
-  pid_t pid() const { return pid_; }
-  int stop() {
-    ::kill(pid_, SIGTERM);
-    int status = 0;
-    while (::waitpid(pid_, &status, 0) < 0 && errno == EINTR) {
-    }
-    pid_ = -1;
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  }
-
- private:
-  pid_t pid_ = -1;
-};
 
 /// The XCDR2 bytes (header included) a writer sends for the request.
 std::string serialise(const wire::PlanRequestMsg& msg) {
