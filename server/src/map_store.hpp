@@ -1,7 +1,8 @@
 #pragma once
 // The maps a server holds, from the Map topic (transient-local: a server that starts late still
 // receives every map still published): map id → the newest version received, as a core Grid.
-// Used by the DDS thread only; size() may be read from any thread.
+// Used under the server's intake lock (its DDS thread and request listener); size() may be read
+// from any thread.
 
 #include <atomic>
 #include <cstddef>

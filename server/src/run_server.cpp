@@ -118,6 +118,14 @@ std::optional<CommandLine> parse_command_line(std::span<const std::string> args,
       ->envname("RSTAR_IDLE_SPIN_US")
       ->capture_default_str()
       ->check(CLI::Range(std::uint64_t{0}, std::uint64_t{100'000}));
+  std::string intake = o.intake_listener ? "listener" : "thread";
+  app.add_option("--intake", intake,
+                 "where requests are taken: listener (on Cyclone's receive thread as they arrive: "
+                 "one thread hand-off less per request) or thread (the server's DDS thread, woken "
+                 "by its waitset)")
+      ->envname("RSTAR_INTAKE")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"listener", "thread"}));
   app.add_option("--log-level", cl.log_level,
                  "trace, debug (one line per request), info (a summary every 10 s), warn, error, "
                  "critical, off")
@@ -137,6 +145,7 @@ std::optional<CommandLine> parse_command_line(std::span<const std::string> args,
   o.status_period = std::chrono::milliseconds(status_period_ms);
   o.shutdown_grace = std::chrono::milliseconds(grace_ms);
   o.idle_spin = std::chrono::microseconds(spin_us);
+  o.intake_listener = intake == "listener";
   if (o.default_timeout_ms > o.max_timeout_ms) {
     err << "--default-timeout-ms " << o.default_timeout_ms << " is over --max-timeout-ms "
         << o.max_timeout_ms << "\n";

@@ -1,4 +1,6 @@
-// The server: one DDS thread (takes, validates, enqueues or answers; publishes the status) and a
+// The server: a request listener on Cyclone's receive thread (takes, validates and enqueues each
+// request as it arrives), one DDS thread (writes the replies intake gives without planning; takes
+// maps, cancels and whatever the listener left; expires queued work; publishes the status) and a
 // pool of workers (plan with their own Engine, answer). See server.hpp for what it promises.
 
 #include "rstar/server/server.hpp"
@@ -101,6 +103,14 @@ class Tombstones {
 };
 
 constexpr std::size_t kRequestBatch = 8;
+/// Intake replies (busy, invalid, ...) that may wait for the DDS thread to write them: beyond
+/// it the request listener leaves further requests in the reader for the DDS thread, so that a
+/// flood is taken no faster than it is answered.
+constexpr std::size_t kMaxDeferredReplies = 256;
+
+/// Set while a thread holds the server's intake lock: a reply made then is handed to the DDS
+/// thread instead of written (see Server::Impl::send).
+thread_local bool t_replies_deferred = false;
 /// How long a reply may wait for a slow client before it is given up (see send()); while the
 /// server stops, a reply that times out once is given up at once.
 constexpr auto kReplyPatience = 30s;
@@ -179,11 +189,33 @@ class Server::Impl {
  private:
   enum class Phase { serving, draining, stopping };
 
+  /// Holds intake_mutex_; replies made meanwhile are deferred (send() queues them for the DDS
+  /// thread), so nobody writes to DDS while holding it: the receive thread, which waits for it
+  /// in the request listener, also takes the acknowledgements a blocked write waits for.
+  class IntakeLock {
+   public:
+    explicit IntakeLock(Impl& server) : lock_(server.intake_mutex_), before_(t_replies_deferred) {
+      t_replies_deferred = true;
+    }
+    ~IntakeLock() { t_replies_deferred = before_; }
+    IntakeLock(const IntakeLock&) = delete;
+    IntakeLock& operator=(const IntakeLock&) = delete;
+
+   private:
+    std::unique_lock<std::mutex> lock_;
+    bool before_;
+  };
+
   // DDS thread.
   void run_dds();
   void take_maps();
-  /// False when there was nothing to take.
+  /// False when there was nothing to take. Under IntakeLock.
   bool take_requests(Phase phase);
+  /// The request listener, on Cyclone's receive thread (ServerOptions::intake_listener).
+  void on_requests() noexcept;
+  /// Writes the replies intake deferred (DDS thread, not under IntakeLock).
+  void flush_deferred();
+  std::size_t deferred_count() const;
   void take_cancels();
   void handle_request(const wire::Received<wire::PlanRequestMsg>& sample, Phase phase);
   void handle_cancel(const wire::CancelMsg& msg);
@@ -208,8 +240,10 @@ class Server::Impl {
   void reject(const JobKey& key, const Validation& problem, std::string_view algorithm = "-");
   /// Answers a queued job that never ran (cancelled, expired, shutting down).
   void drop(const Job& job, StatusCode code, std::string message);
-  /// Writes a reply; a failed write (client gone, writes timing out) is logged and counted.
+  /// Writes a reply; a failed write (client gone, writes timing out) is logged and counted. Under
+  /// IntakeLock the reply is queued for the DDS thread instead (flush_deferred()).
   void send(wire::PlanReplyMsg& reply);
+  void write_reply(wire::PlanReplyMsg& reply);
 
   ServerOptions options_;
   wire::Limits limits_;
@@ -226,11 +260,18 @@ class Server::Impl {
   std::optional<wire::dds::GuardCondition> wake_;
 
   JobBoard board_;
-  MapStore maps_;          // DDS thread only
-  Tombstones tombstones_;  // DDS thread only
+  // The intake state, under intake_mutex_ (IntakeLock): the request listener and the DDS thread
+  // both take requests.
+  std::mutex intake_mutex_;
+  std::atomic<Phase> intake_phase_{Phase::serving};
+  MapStore maps_;
+  Tombstones tombstones_;
+  std::vector<wire::Received<wire::PlanRequestMsg>> request_batch_;
+  // Replies made under IntakeLock, for the DDS thread to write.
+  mutable std::mutex deferred_mutex_;
+  std::vector<wire::PlanReplyMsg> deferred_;
   LatencyWindow latency_;
-  std::vector<wire::Received<wire::PlanRequestMsg>> request_batch_;  // DDS thread only
-  // Which request writers speak for which clients (DDS thread only).
+  // Which request writers speak for which clients (under intake_mutex_).
   std::map<std::uint64_t, std::set<wire::Guid>> writer_clients_;
   std::map<wire::Guid, std::set<std::uint64_t>> client_writers_;
   std::atomic<std::size_t> known_clients_{0};
@@ -303,8 +344,11 @@ void Server::Impl::start() {
     // From here request_stop() may trigger wake_; before, the DDS thread's first round sees the
     // stop flag.
     running_ = true;
+    // Requests that arrived before the listener are taken by the DDS thread's first round.
+    if (options_.intake_listener) requests_->set_listener([this] { on_requests(); });
     dds_thread_ = std::thread([this] { run_dds(); });
   } catch (...) {
+    if (options_.intake_listener) requests_->clear_listener();
     running_ = false;
     board_.close();
     for (std::thread& w : workers_)
@@ -386,7 +430,8 @@ void Server::Impl::run_dds() {
   std::optional<wire::dds::WaitSet> waitset;
   try {
     waitset.emplace(*participant_);
-    waitset->attach(requests_->condition(), kRequests);
+    // With the listener taking requests, their condition would wake this thread for each one.
+    if (!options_.intake_listener) waitset->attach(requests_->condition(), kRequests);
     waitset->attach(cancels_->condition(), kCancels);
     waitset->attach(map_reader_->condition(), kMaps);
     waitset->attach(*wake_, kWake);
@@ -402,10 +447,12 @@ void Server::Impl::run_dds() {
   auto next_status = Clock::now() + options_.status_period;
   std::array<std::intptr_t, 8> fired{};
   int consecutive_errors = 0;
+  bool requests_left = false;  // the last round stopped with requests still to take
 
   while (phase != Phase::stopping) {
     try {
       auto wake_at = next_status;
+      if (requests_left) wake_at = Clock::now();
       if (const auto d = board_.next_deadline()) wake_at = std::min(wake_at, *d);
       if (phase == Phase::draining && !grace_over) wake_at = std::min(wake_at, grace_end);
       if (phase == Phase::serving && stop_requested_.load()) wake_at = Clock::now();
@@ -419,20 +466,48 @@ void Server::Impl::run_dds() {
       wake_->clear();
 
       if (phase == Phase::serving && stop_requested_.load()) {
+        {
+          IntakeLock intake(*this);
+          intake_phase_ = Phase::draining;
+        }
         begin_shutdown();
         phase = Phase::draining;
         grace_end = Clock::now() + options_.shutdown_grace;
       }
-      take_maps();
-      // Requests before cancels: a cancel taken in the same round finds its request queued.
-      // Bounded, so that cancels, expiry and the status keep their turn under a flood.
-      for (int rounds = 0; rounds < 32 && take_requests(phase); ++rounds) {
+      {
+        IntakeLock intake(*this);
+        take_maps();
       }
-      take_cancels();
+      flush_deferred();  // the request listener's
+      // Requests before cancels: a cancel taken in the same round finds its request queued.
+      // Bounded, so that cancels, expiry and the status keep their turn under a flood. With the
+      // listener, this takes only what it left (see on_requests).
+      requests_left = false;
+      for (int rounds = 0;; ++rounds) {
+        bool took = false;
+        {
+          IntakeLock intake(*this);
+          took = take_requests(phase);
+        }
+        flush_deferred();
+        if (!took) break;
+        if (rounds == 31) {
+          requests_left = true;
+          break;
+        }
+      }
+      {
+        IntakeLock intake(*this);
+        take_cancels();
+      }
+      flush_deferred();
       const auto now = Clock::now();
       expire_queued(now);
       if (now >= next_status) {
-        sweep_departed_clients();
+        {
+          IntakeLock intake(*this);
+          sweep_departed_clients();
+        }
         publish_status();
         log_summary(now);
         next_status = std::max(next_status + options_.status_period, now);
@@ -465,10 +540,22 @@ void Server::Impl::run_dds() {
   try {
     // The last requests that arrived while stopping; then the reader goes, so that clients see
     // no server rather than one that never answers.
-    while (take_requests(Phase::stopping)) {
+    if (options_.intake_listener) requests_->clear_listener();  // waits for a call in progress
+    flush_deferred();
+    for (bool took = true; took;) {
+      {
+        IntakeLock intake(*this);
+        intake_phase_ = Phase::stopping;
+        took = take_requests(Phase::stopping);
+      }
+      flush_deferred();
     }
     requests_.reset();
-    take_cancels();
+    {
+      IntakeLock intake(*this);
+      take_cancels();
+    }
+    flush_deferred();
     wire::ServerStatusMsg key;
     key.server_id = options_.server_id;
     status_->dispose(key);
@@ -504,6 +591,46 @@ void Server::Impl::take_maps() {
     }
     got.clear();
   }
+}
+
+void Server::Impl::on_requests() noexcept {
+  try {
+    bool left = false;
+    {
+      IntakeLock intake(*this);
+      for (;;) {
+        if (deferred_count() >= kMaxDeferredReplies) {
+          left = true;  // the DDS thread takes the rest once it has written these
+          break;
+        }
+        if (!take_requests(intake_phase_.load())) break;
+      }
+    }
+    if (left || deferred_count() > 0) wake_->trigger();
+  } catch (const std::exception& e) {
+    spdlog::error("request listener: {}", e.what());
+    try {
+      wake_->trigger();  // the DDS thread takes what is left
+    } catch (...) {
+    }
+  } catch (...) {
+    spdlog::error("request listener: unknown exception");
+  }
+}
+
+std::size_t Server::Impl::deferred_count() const {
+  std::lock_guard lock(deferred_mutex_);
+  return deferred_.size();
+}
+
+void Server::Impl::flush_deferred() {
+  std::vector<wire::PlanReplyMsg> replies;
+  {
+    std::lock_guard lock(deferred_mutex_);
+    replies.swap(deferred_);
+  }
+  for (wire::PlanReplyMsg& reply : replies)
+    write_reply(reply);
 }
 
 bool Server::Impl::take_requests(Phase phase) {
@@ -563,7 +690,7 @@ void Server::Impl::handle_request(const wire::Received<wire::PlanRequestMsg>& sa
     return send(reply);
   }
   // Full is checked before the (possibly large) grid is converted: a busy server should say so
-  // cheaply. Only this thread adds jobs, so the queue cannot fill up in between.
+  // cheaply. Jobs are added only under the intake lock, so the queue cannot fill up in between.
   if (board_.full()) {
     counters_.busy.fetch_add(1);
     return reject(key,
@@ -775,6 +902,17 @@ void Server::Impl::drop(const Job& job, StatusCode code, std::string message) {
 }
 
 void Server::Impl::send(wire::PlanReplyMsg& reply) {
+  if (t_replies_deferred) {
+    {
+      std::lock_guard lock(deferred_mutex_);
+      deferred_.push_back(std::move(reply));
+    }
+    return;  // the listener wakes the DDS thread for them; the DDS thread flushes them itself
+  }
+  write_reply(reply);
+}
+
+void Server::Impl::write_reply(wire::PlanReplyMsg& reply) {
   reply.server_id = options_.server_id;
   struct Announce {  // after the write, and on every path out of it
     Impl* self;

@@ -608,6 +608,57 @@ TEST(Server, TwoClientsAreBothServed) {
   EXPECT_EQ(server.counters().ok, 40u);
 }
 
+// Both intakes (the request listener on Cyclone's receive thread, the default, and the DDS
+// thread's waitset) give every request exactly one reply, whatever intake answers it with: the
+// listener hands its replies to the DDS thread to write, in the order it made them.
+class Intake : public ::testing::TestWithParam<bool> {};
+
+TEST_P(Intake, EachOutcomeOfIntakeIsAnsweredOnceAndQueuedWorkAtStop) {
+  ServerOptions o = options_for(0, "");
+  o.intake_listener = GetParam();
+  o.queue_capacity = 2;
+  o.shutdown_grace = 0ms;
+  Harness h(kDomain + (GetParam() ? 17 : 18), o);
+  ASSERT_TRUE(h.connected);
+  h.server.pause_workers(true);  // 1 and 2 stay queued
+  h.client.cancel(9);            // overtakes its request
+  ASSERT_TRUE(h.server.wait_until([](const ServerCounters& c) { return c.cancels == 1; }, kWait));
+  wire::PlanRequestMsg outside = test::quick_request(4);
+  outside.start = {-1, 0};
+  h.client.send(outside);
+  h.client.send(test::quick_request(1));
+  h.client.send(test::quick_request(2));
+  h.client.send(test::quick_request(1));  // a duplicate of a queued request: ignored
+  h.client.send(test::quick_request(3));  // the queue is full
+  h.client.send(test::quick_request(9));
+  ASSERT_TRUE(h.client.await_replies(3));
+  EXPECT_EQ(h.client.reply_to(4)->status, StatusCode::start_invalid);
+  EXPECT_EQ(h.client.reply_to(3)->status, StatusCode::busy);
+  EXPECT_EQ(h.client.reply_to(9)->status, StatusCode::cancelled);
+  EXPECT_EQ(h.server.counters().queue_depth, 2u);
+
+  h.server.request_stop();
+  h.server.wait();
+  ASSERT_TRUE(h.client.await_replies(5));
+  for (std::uint64_t id : {1, 2}) {
+    EXPECT_EQ(h.client.reply_to(id)->status, StatusCode::shutting_down) << id;
+  }
+  const ServerCounters c = h.server.counters();
+  EXPECT_EQ(c.received, 6u);
+  EXPECT_EQ(c.duplicates, 1u);
+  EXPECT_EQ(c.replied, 5u);
+  EXPECT_EQ(c.reply_failures, 0u);
+  const auto counts = h.client.reply_counts();
+  EXPECT_EQ(counts.size(), 5u);
+  for (const auto& [id, n] : counts)
+    EXPECT_EQ(n, 1) << "request " << id;
+}
+
+INSTANTIATE_TEST_SUITE_P(Server, Intake, ::testing::Bool(),
+                         [](const ::testing::TestParamInfo<bool>& p) {
+                           return p.param ? "listener" : "thread";
+                         });
+
 TEST(Server, RejectsBadOptionsAndDefaultsItsWorkersToTheUsableCores) {
   EXPECT_EQ(Server(ServerOptions{}).workers(), usable_cores());
   EXPECT_FALSE(Server(ServerOptions{}).id().empty());

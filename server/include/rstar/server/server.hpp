@@ -52,6 +52,13 @@ struct ServerOptions {
   /// that arrives meanwhile starts without a thread wake-up (tens of µs on a VM), at the price of
   /// up to this much CPU per idle moment; 0 = sleep at once. Never spent while work is queued.
   std::chrono::microseconds idle_spin{0};
+  /// Where requests are taken. intake_listener (the default): on Cyclone's receive thread, as each
+  /// arrives, so an accepted request reaches the queue without waking the server's DDS thread;
+  /// the replies intake gives without planning (busy, invalid, ...) are still written by the DDS
+  /// thread, never by the receive thread (a reliable write can wait for acknowledgements that only
+  /// that thread takes). false: the DDS thread takes them when its waitset wakes it (one thread
+  /// hand-off more per request; kept to measure against).
+  bool intake_listener = true;
 };
 
 /// Totals since start(); the gauges (queue_depth, in_flight, clients) are as of the call. Every
