@@ -60,22 +60,22 @@ Checked<core::Grid> to_grid(const OccupancyGridMsg& msg, const Limits& limits) {
                                 " is outside 1..100 (0 = the default, " +
                                 std::to_string(kDefaultThreshold) + ")");
   }
-  const auto bad = std::find_if(msg.data.begin(), msg.data.end(),
-                                [](std::int8_t v) { return v < -1 || v > 100; });
-  if (bad != msg.data.end()) {
+  core::OccupancyOptions options;
+  if (threshold != 0) options.occupied_threshold = threshold;
+  options.unknown_is_blocked = !msg.unknown_is_free;
+  try {
+    // It checks every value's range in the same vectorised pass that converts it; the bad value
+    // is looked for only when there is one.
+    return core::grid_from_occupancy(msg.data, msg.width, msg.height, options);
+  } catch (const std::invalid_argument& e) {
+    const auto bad = std::find_if(msg.data.begin(), msg.data.end(),
+                                  [](std::int8_t v) { return v < -1 || v > 100; });
+    if (bad == msg.data.end()) return Validation::fail(StatusCode::malformed, e.what());
     const auto i = static_cast<std::int64_t>(bad - msg.data.begin());
     return Validation::fail(StatusCode::malformed, "occupancy value " + std::to_string(*bad) +
                                                        " at cell (" + std::to_string(i % w) + "," +
                                                        std::to_string(i / w) +
                                                        ") is outside -1..100 (-1 = unknown)");
-  }
-  core::OccupancyOptions options;
-  if (threshold != 0) options.occupied_threshold = threshold;
-  options.unknown_is_blocked = !msg.unknown_is_free;
-  try {
-    return core::grid_from_occupancy(msg.data, msg.width, msg.height, options);
-  } catch (const std::invalid_argument& e) {
-    return Validation::fail(StatusCode::malformed, e.what());
   }
 }
 
@@ -190,11 +190,14 @@ OccupancyGridMsg to_occupancy(const core::Grid& grid) {
   msg.width = grid.width();
   msg.height = grid.height();
   msg.data.resize(grid.cell_count());
-  std::size_t i = 0;
-  for (std::int32_t y = 0; y < grid.height(); ++y) {
-    for (std::int32_t x = 0; x < grid.width(); ++x) {
-      msg.data[i++] = grid.is_blocked({x, y}) ? std::int8_t{100} : std::int8_t{0};
-    }
+  // Row by row from the padded cells, branch-free (vectorised): maps are published by the
+  // megabyte.
+  const auto w = static_cast<std::size_t>(grid.width());
+  std::int8_t* out = msg.data.data();
+  for (std::int32_t y = 0; y < grid.height(); ++y, out += w) {
+    const std::uint8_t* row = grid.padded_data() + grid.raw_index({0, y});
+    for (std::size_t x = 0; x < w; ++x)
+      out[x] = static_cast<std::int8_t>(row[x] == core::Grid::kBlocked ? 100 : 0);
   }
   return msg;
 }

@@ -12,3 +12,7 @@ add_dependencies(rstar_service_bench rstar-server)
 target_compile_definitions(rstar_service_bench PRIVATE
   RSTAR_SERVER_EXE="$<TARGET_FILE:rstar-server>"
   RSTAR_LOOPBACK_CONFIG="${PROJECT_SOURCE_DIR}/idl/cyclonedds-loopback.xml")
+
+# The wire conversions of a request's grid (prints figures; not a test).
+add_executable(rstar_wire_bench bench_wire.cpp)
+target_link_libraries(rstar_wire_bench PRIVATE rstar_build_flags rstar::wire benchmark::benchmark)

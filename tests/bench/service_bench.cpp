@@ -1,11 +1,17 @@
 // rstar_service_bench: what the planning service costs on top of planning, and how it scales.
 // Prints figures; never pass/fail. Three parts, repeated --runs times, with medians at the end:
 //  1. service overhead = end-to-end latency (rstar::client) − planning time (the server's
-//     telemetry), p50 and p99, one request at a time against an rstar-server process, for an
-//     inline 501×501 grid and for the same grid by map reference, once with the server's default
-//     (idle workers sleep) and once with --idle-spin-us (idle workers poll the queue first);
+//     telemetry), p50 and p99, one request at a time against an rstar-server process with 1
+//     worker, for a 501×501 grid inline and by map reference, with a long plan (A* across the
+//     grid, ~0.6 ms, during which both processes' cores go idle) and a short one (to a neighbour
+//     of the start: requests back to back); each against three servers: the waitset intake
+//     (--intake thread, as before the request listener), the listener intake (the default) and
+//     the listener with --idle-spin-us (idle workers poll the queue first);
 //  2. the transport's floor for the same payloads: ddsperf ping / pong between two processes on
-//     the same domain and CYCLONEDDS_URI, round-trip p50 and p99;
+//     the same domain and CYCLONEDDS_URI, round-trip p50 and p99, back to back (ddsperf's
+//     default) and paced at the long plans' request rate (both sides idle in between, as with a
+//     planning server); a request and its reply differ in size, so the floor is half the round
+//     trip of each;
 //  3. throughput with 1 and 2 server workers (map references, several requests in flight)
 //     against the same planning run in-process on 1 and 2 threads.
 //
@@ -25,6 +31,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -136,11 +143,13 @@ fs::path scratch(const std::string& name) {
 /// An rstar-server process on its own partition.
 class ServerProcess {
  public:
-  ServerProcess(const Options& o, int workers, const std::string& partition, int idle_spin_us = 0)
+  ServerProcess(const Options& o, int workers, const std::string& partition, int idle_spin_us = 0,
+                const std::string& intake = "listener")
       : log_(scratch("server.log")),
         child_({o.server, "--domain", std::to_string(o.domain), "--partition", partition,
                 "--workers", std::to_string(workers), "--queue", "1024", "--log-level", "warn",
-                "--status-period-ms", "1000", "--idle-spin-us", std::to_string(idle_spin_us)},
+                "--status-period-ms", "1000", "--idle-spin-us", std::to_string(idle_spin_us),
+                "--intake", intake},
                log_) {}
   /// CPU time the server process's threads have used so far, in ns resolution (the sum of
   /// /proc/PID/task/*/schedstat; utime and stime count only clock ticks).
@@ -192,15 +201,19 @@ struct PingFigures {
 };
 
 /// ddsperf ping / pong with samples of `size` bytes for `seconds`; the medians of its per-second
-/// p50 and p99 round-trip figures.
-PingFigures ddsperf_roundtrip(const Options& o, std::size_t size, int seconds) {
+/// p50 and p99 round-trip figures. rate_hz 0: the next ping as soon as the pong is back (ddsperf's
+/// default); otherwise pings at that rate, so that both sides sit idle in between as they do
+/// while a server plans.
+PingFigures ddsperf_roundtrip(const Options& o, std::size_t size, int seconds, int rate_hz = 0) {
   const std::string domain = std::to_string(o.domain);
   const fs::path pong_out = scratch("pong.out");
   const fs::path ping_out = scratch("ping.out");
   Child pong({o.ddsperf, "-i", domain, "-D", std::to_string(seconds + 5), "pong"}, pong_out);
-  Child ping({o.ddsperf, "-i", domain, "-D", std::to_string(seconds), "ping", "size",
-              std::to_string(size)},
-             ping_out);
+  std::vector<std::string> ping_args = {o.ddsperf, "-i", domain, "-D", std::to_string(seconds),
+                                        "ping"};
+  if (rate_hz > 0) ping_args.push_back(std::to_string(rate_hz) + "Hz");
+  ping_args.insert(ping_args.end(), {"size", std::to_string(size)});
+  Child ping(ping_args, ping_out);
   ping.wait();
   pong.stop();
   std::ifstream in(ping_out);
@@ -323,16 +336,59 @@ Throughput service_throughput(Client& client, const Workload& w, int total, int 
           static_cast<double>(planning_us) / total};
 }
 
+/// The server set-ups the overhead is measured with, one fresh 1-worker server each.
+struct Setup {
+  const char* name;
+  const char* intake;
+  bool spin;  ///< the workers spin Options::idle_spin_us when idle
+};
+constexpr std::array<Setup, 3> kSetups = {{{"waitset intake (before)", "thread", false},
+                                           {"listener intake (default)", "listener", false},
+                                           {"listener intake + idle spin", "listener", true}}};
+
+/// What is measured: the grid inline or by reference; A* across the grid (the long plan, ~0.6 ms:
+/// both machines' cores go idle meanwhile) or to a neighbour of the start (the short plan, a few
+/// µs: requests back to back, as ddsperf's default pings are).
+enum Kind { kInlineLong, kByRefLong, kInlineShort, kByRefShort, kKinds };
+constexpr std::array<const char*, kKinds> kKindNames = {
+    "inline 501x501, long plan ", "by reference,   long plan ", "inline 501x501, short plan",
+    "by reference,   short plan"};
+
+/// ddsperf payloads: the 501x501 grid, the long plan's reply, and a small sample (a request by
+/// reference, the short plan's reply).
+enum Payload { kGridBytes, kReplyBytes, kSmallBytes, kPayloads };
+constexpr std::array<const char*, kPayloads> kPayloadNames = {"grid", "reply", "small"};
+
 struct Run {
-  Overhead inline_grid;
-  Overhead by_reference;
-  Overhead inline_spin;  ///< the same with the server's workers spinning when idle
-  Overhead by_reference_spin;
-  PingFigures ping_grid;
-  PingFigures ping_reply;
+  std::array<std::array<Overhead, kKinds>, kSetups.size()> overhead{};
+  std::array<std::size_t, kPayloads> bytes{};
+  std::array<PingFigures, kPayloads> ping{};        ///< back to back
+  std::array<PingFigures, kPayloads> ping_paced{};  ///< at the long plans' request rate
+  int paced_hz = 0;
   std::map<int, Throughput> service;
   std::map<int, Throughput> in_process;
 };
+
+/// The transport's floor for a request of payload `a` answered with payload `b`: ddsperf's round
+/// trips are symmetric, so half of each.
+double floor_us(const std::array<PingFigures, kPayloads>& ping, Payload a, Payload b) {
+  return (ping[a].p50_us + ping[b].p50_us) / 2;
+}
+/// Each kind's floor: back to back for the short plans, paced for the long ones.
+double floor_for(const Run& r, Kind k) {
+  switch (k) {
+    case kInlineLong:
+      return floor_us(r.ping_paced, kGridBytes, kReplyBytes);
+    case kByRefLong:
+      return floor_us(r.ping_paced, kSmallBytes, kReplyBytes);
+    case kInlineShort:
+      return floor_us(r.ping, kGridBytes, kSmallBytes);
+    case kByRefShort:
+    case kKinds:
+      break;
+  }
+  return floor_us(r.ping, kSmallBytes, kSmallBytes);
+}
 
 Run run_once(const Options& o, int run_index) {
   Run run;
@@ -343,35 +399,55 @@ Run run_once(const Options& o, int run_index) {
   co.domain = o.domain;
   co.partitions = {partition};
   std::size_t path_cells = 0;
-  // Returns {inline, by reference} against a fresh 1-worker server with the given idle spin.
-  auto overheads = [&](int idle_spin_us) {
-    const std::string part = partition + "/spin" + std::to_string(idle_spin_us);
-    ServerProcess server(o, 1, part, idle_spin_us);
+  rstar::core::Cell near = task.start;  // a free neighbour of the start: the short plan's goal
+  for (const auto& [dx, dy] : {std::pair{1, 0}, {0, 1}, {-1, 0}, {0, -1}}) {
+    const rstar::core::Cell c{task.start.x + dx, task.start.y + dy};
+    if (task.grid.in_bounds(c) && task.grid.is_free(c)) {
+      near = c;
+      break;
+    }
+  }
+  for (std::size_t s = 0; s < kSetups.size(); ++s) {
+    const Setup& setup = kSetups[s];
+    const int spin_us = setup.spin ? o.idle_spin_us : 0;
+    const std::string part = partition + "/" + setup.intake + std::to_string(spin_us);
+    ServerProcess server(o, 1, part, spin_us, setup.intake);
     rstar::client::ClientOptions oco = co;
     oco.partitions = {part};
     Client client(oco);
     if (!client.wait_for_server(30s)) throw std::runtime_error("rstar-server did not appear");
-    Request inline_grid;
-    inline_grid.query.start = task.start;
-    inline_grid.query.goal = task.goal;
-    inline_grid.query.algorithm = rstar::core::Algorithm::astar;
-    inline_grid.grid = rstar::client::to_occupancy(task.grid);  // a robot's values, converted once
-    const Overhead in = measure_overhead(client, inline_grid, o.requests);
-    path_cells = client.plan(inline_grid, 30s).path.size();
-
+    Request inline_long;
+    inline_long.query.start = task.start;
+    inline_long.query.goal = task.goal;
+    inline_long.query.algorithm = rstar::core::Algorithm::astar;
+    inline_long.grid = rstar::client::to_occupancy(task.grid);  // a robot's values, converted once
+    Request inline_short = inline_long;
+    inline_short.query.goal = near;
     client.publish_map("bench-map", 1, task.grid);
-    Request by_ref = inline_grid;
-    by_ref.grid = rstar::client::MapRef{"bench-map", 1};
-    while (client.plan(by_ref, 30s).status == Status::unknown_map) {
+    Request by_ref_long = inline_long;
+    by_ref_long.grid = rstar::client::MapRef{"bench-map", 1};
+    Request by_ref_short = inline_short;
+    by_ref_short.grid = by_ref_long.grid;
+    while (client.plan(by_ref_long, 30s).status == Status::unknown_map) {
       std::this_thread::sleep_for(1ms);  // the map is on its way
     }
-    return std::pair{in, measure_overhead(client, by_ref, o.requests)};
-  };
-  std::tie(run.inline_grid, run.by_reference) = overheads(0);
-  std::tie(run.inline_spin, run.by_reference_spin) = overheads(o.idle_spin_us);
-  // The payloads: the grid's values (the request is a little more), and the reply's path.
-  run.ping_grid = ddsperf_roundtrip(o, task.grid.cell_count(), 5);
-  run.ping_reply = ddsperf_roundtrip(o, 8 * path_cells + 100, 5);
+    path_cells = client.plan(inline_long, 30s).path.size();
+    auto& row = run.overhead[s];
+    row[kInlineLong] = measure_overhead(client, inline_long, o.requests);
+    row[kByRefLong] = measure_overhead(client, by_ref_long, o.requests);
+    row[kInlineShort] = measure_overhead(client, inline_short, o.requests);
+    row[kByRefShort] = measure_overhead(client, by_ref_short, o.requests);
+  }
+  // The payloads: the grid's values (the request is a little more), the long plan's path, and a
+  // small sample (a request by reference is ~200 B, the short plan's reply less).
+  run.bytes = {task.grid.cell_count(), 8 * path_cells + 100, 200};
+  // Paced at the rate the long plans went out by reference (one at a time).
+  const double long_latency_us = run.overhead[1][kByRefLong].latency_p50_us;
+  run.paced_hz = static_cast<int>(1e6 / std::max(long_latency_us, 100.0));
+  for (std::size_t p = 0; p < kPayloads; ++p) {
+    run.ping[p] = ddsperf_roundtrip(o, run.bytes[p], 5);
+    run.ping_paced[p] = ddsperf_roundtrip(o, run.bytes[p], 5, run.paced_hz);
+  }
 
   // Each service figure right after its in-process twin, so that both see the same machine.
   const Workload w = make_workload(o);
@@ -480,17 +556,25 @@ void run_routing(const Options& o) {
 }
 
 void print_run(const Run& r, int index) {
-  std::cout << "run " << index << ": overhead p50/p99 us  inline " << fixed(r.inline_grid.p50_us)
-            << "/" << fixed(r.inline_grid.p99_us) << "  by-ref " << fixed(r.by_reference.p50_us)
-            << "/" << fixed(r.by_reference.p99_us) << "  spinning: inline "
-            << fixed(r.inline_spin.p50_us) << "/" << fixed(r.inline_spin.p99_us) << " by-ref "
-            << fixed(r.by_reference_spin.p50_us) << "/" << fixed(r.by_reference_spin.p99_us)
-            << "  (planning p50 " << fixed(r.inline_grid.planning_p50_us)
-            << " us)  ddsperf rtt p50/p99 us  grid " << fixed(r.ping_grid.p50_us) << "/"
-            << fixed(r.ping_grid.p99_us) << "  reply " << fixed(r.ping_reply.p50_us) << "/"
-            << fixed(r.ping_reply.p99_us) << "\n       "
-            << "throughput req/s  service 1w " << fixed(r.service.at(1).per_second, 1) << " 2w "
-            << fixed(r.service.at(2).per_second, 1) << "  in-process 1t "
+  std::cout << "run " << index << ": overhead p50/p99 us (";
+  for (std::size_t k = 0; k < kKinds; ++k)
+    std::cout << (k ? " | " : "") << kKindNames[k];
+  std::cout << ")\n";
+  for (std::size_t s = 0; s < kSetups.size(); ++s) {
+    std::cout << "       " << std::left << std::setw(29) << kSetups[s].name << std::right;
+    for (const Overhead& ov : r.overhead[s])
+      std::cout << "  " << std::setw(5) << fixed(ov.p50_us) << "/" << std::setw(5) << std::left
+                << fixed(ov.p99_us) << std::right;
+    std::cout << "\n";
+  }
+  std::cout << "       ddsperf rtt p50 us, back to back / at " << r.paced_hz << " Hz:";
+  for (std::size_t p = 0; p < kPayloads; ++p) {
+    std::cout << "  " << kPayloadNames[p] << " (" << r.bytes[p] << " B) " << fixed(r.ping[p].p50_us)
+              << " / " << fixed(r.ping_paced[p].p50_us);
+  }
+  std::cout << "  (long plan p50 " << fixed(r.overhead[1][kByRefLong].planning_p50_us) << " us)\n"
+            << "       throughput req/s  service 1w " << fixed(r.service.at(1).per_second, 1)
+            << " 2w " << fixed(r.service.at(2).per_second, 1) << "  in-process 1t "
             << fixed(r.in_process.at(1).per_second, 1) << " 2t "
             << fixed(r.in_process.at(2).per_second, 1) << "  (mean planning us: service "
             << fixed(r.service.at(1).mean_planning_us) << "/"
@@ -570,25 +654,39 @@ int main(int argc, char** argv) {
         v.push_back(get(r));
       return median(v);
     };
-    std::cout << "\nmedians of " << runs.size() << " runs\n"
-              << "  service overhead, inline 501x501 (" << 501 * 501 << " B of occupancy): p50 "
-              << fixed(med([](const Run& r) { return r.inline_grid.p50_us; })) << " us, p99 "
-              << fixed(med([](const Run& r) { return r.inline_grid.p99_us; })) << " us\n"
-              << "  service overhead, map reference:                    p50 "
-              << fixed(med([](const Run& r) { return r.by_reference.p50_us; })) << " us, p99 "
-              << fixed(med([](const Run& r) { return r.by_reference.p99_us; })) << " us\n"
-              << "  the same, workers spinning " << o.idle_spin_us << " us when idle: inline p50 "
-              << fixed(med([](const Run& r) { return r.inline_spin.p50_us; })) << " us, p99 "
-              << fixed(med([](const Run& r) { return r.inline_spin.p99_us; }))
-              << " us; by reference p50 "
-              << fixed(med([](const Run& r) { return r.by_reference_spin.p50_us; })) << " us, p99 "
-              << fixed(med([](const Run& r) { return r.by_reference_spin.p99_us; })) << " us\n"
-              << "  ddsperf round trip, " << 501 * 501 << " B each way:            p50 "
-              << fixed(med([](const Run& r) { return r.ping_grid.p50_us; })) << " us, p99 "
-              << fixed(med([](const Run& r) { return r.ping_grid.p99_us; })) << " us\n"
-              << "  ddsperf round trip, reply-sized samples:            p50 "
-              << fixed(med([](const Run& r) { return r.ping_reply.p50_us; })) << " us, p99 "
-              << fixed(med([](const Run& r) { return r.ping_reply.p99_us; })) << " us\n"
+    std::cout << "\nmedians of " << runs.size()
+              << " runs (ratio = overhead p50 / the transport's floor, per run, then median; the "
+                 "floor is half of ddsperf's round trip for each direction's payload: back to "
+                 "back for the short plans, paced at the long plans' request rate for the long "
+                 "ones)\n";
+    for (std::size_t k = 0; k < kKinds; ++k) {
+      const double floor = med([&](const Run& r) { return floor_for(r, static_cast<Kind>(k)); });
+      std::cout << "  " << kKindNames[k] << "  floor p50 " << std::setw(4) << fixed(floor)
+                << " us\n";
+      for (std::size_t s = 0; s < kSetups.size(); ++s) {
+        std::cout << "      " << std::left << std::setw(29) << kSetups[s].name << std::right
+                  << " overhead p50 " << std::setw(4)
+                  << fixed(med([&](const Run& r) { return r.overhead[s][k].p50_us; }))
+                  << " us, p99 " << std::setw(5)
+                  << fixed(med([&](const Run& r) { return r.overhead[s][k].p99_us; }))
+                  << " us, ratio "
+                  << fixed(med([&](const Run& r) {
+                             return r.overhead[s][k].p50_us /
+                                    std::max(floor_for(r, static_cast<Kind>(k)), 1.0);
+                           }),
+                           1)
+                  << "x\n";
+      }
+    }
+    std::cout << "  ddsperf round trip p50 / p99 us, back to back and paced:";
+    for (std::size_t p = 0; p < kPayloads; ++p) {
+      std::cout << "  " << kPayloadNames[p] << " "
+                << fixed(med([&](const Run& r) { return r.ping[p].p50_us; })) << "/"
+                << fixed(med([&](const Run& r) { return r.ping[p].p99_us; })) << " and "
+                << fixed(med([&](const Run& r) { return r.ping_paced[p].p50_us; })) << "/"
+                << fixed(med([&](const Run& r) { return r.ping_paced[p].p99_us; }));
+    }
+    std::cout << "\n"
               << "  throughput: service 1 worker "
               << fixed(med([](const Run& r) { return r.service.at(1).per_second; }), 1)
               << " req/s, 2 workers "
