@@ -191,7 +191,11 @@ class Server::Impl {
 
   /// Holds intake_mutex_; replies made meanwhile are deferred (send() queues them for the DDS
   /// thread), so nobody writes to DDS while holding it: the receive thread, which waits for it
-  /// in the request listener, also takes the acknowledgements a blocked write waits for.
+  /// in the request listener, also takes the acknowledgements a blocked write waits for. For the
+  /// same reason the only DDS call made under it is a take of requests: Cyclone calls the
+  /// listener holding its proxy writer's delivery lock, so a thread that held intake_mutex_ and
+  /// then asked DDS for anything that lock guards (matches, other readers' samples) could
+  /// deadlock with it.
   class IntakeLock {
    public:
     explicit IntakeLock(Impl& server) : lock_(server.intake_mutex_), before_(t_replies_deferred) {
@@ -474,10 +478,7 @@ void Server::Impl::run_dds() {
         phase = Phase::draining;
         grace_end = Clock::now() + options_.shutdown_grace;
       }
-      {
-        IntakeLock intake(*this);
-        take_maps();
-      }
+      take_maps();
       flush_deferred();  // the request listener's
       // Requests before cancels: a cancel taken in the same round finds its request queued.
       // Bounded, so that cancels, expiry and the status keep their turn under a flood. With the
@@ -496,18 +497,12 @@ void Server::Impl::run_dds() {
           break;
         }
       }
-      {
-        IntakeLock intake(*this);
-        take_cancels();
-      }
+      take_cancels();
       flush_deferred();
       const auto now = Clock::now();
       expire_queued(now);
       if (now >= next_status) {
-        {
-          IntakeLock intake(*this);
-          sweep_departed_clients();
-        }
+        sweep_departed_clients();
         publish_status();
         log_summary(now);
         next_status = std::max(next_status + options_.status_period, now);
@@ -551,10 +546,7 @@ void Server::Impl::run_dds() {
       flush_deferred();
     }
     requests_.reset();
-    {
-      IntakeLock intake(*this);
-      take_cancels();
-    }
+    take_cancels();
     flush_deferred();
     wire::ServerStatusMsg key;
     key.server_id = options_.server_id;
@@ -573,6 +565,7 @@ void Server::Impl::run_dds() {
 void Server::Impl::take_maps() {
   std::vector<wire::Received<wire::MapMsg>> got;
   while (map_reader_->take(got, 8) > 0) {
+    IntakeLock intake(*this);  // after the take: see IntakeLock
     for (const auto& sample : got) {
       const MapStore::Update u = maps_.apply(sample);
       changed();
@@ -737,6 +730,7 @@ void Server::Impl::handle_request(const wire::Received<wire::PlanRequestMsg>& sa
 void Server::Impl::take_cancels() {
   std::vector<wire::Received<wire::CancelMsg>> got;
   while (cancels_->take(got, 64) > 0) {
+    IntakeLock intake(*this);  // after the take: see IntakeLock
     for (const auto& sample : got) {
       try {
         counters_.cancels.fetch_add(1);
@@ -836,8 +830,9 @@ void Server::Impl::track_client(std::uint64_t publication, const wire::Guid& cli
 }
 
 void Server::Impl::sweep_departed_clients() {
-  if (writer_clients_.empty()) return;
   const std::vector<std::uint64_t> live = requests_->matched_writers();
+  IntakeLock intake(*this);  // after asking DDS: see IntakeLock
+  if (writer_clients_.empty()) return;
   const std::set<std::uint64_t> matched(live.begin(), live.end());
   for (auto w = writer_clients_.begin(); w != writer_clients_.end();) {
     if (matched.contains(w->first)) {
