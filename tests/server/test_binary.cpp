@@ -5,115 +5,87 @@
 #include <gtest/gtest.h>
 #include <sched.h>
 #include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cstring>
-#include <future>
 #include <optional>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "child_process.hpp"
 #include "rstar/server/server.hpp"
 #include "server_test_util.hpp"
-
-extern char** environ;
 
 namespace rstar::server {
 namespace {
 
 using namespace std::chrono_literals;
+using rstar::test::ChildOptions;
+using rstar::test::ChildProcess;
 using test::kPatience;
 using test::TestClient;
 using wire::StatusCode;
 
 constexpr std::uint32_t kDomain = 165;  // test_binary uses 165..169
 
-/// A running rstar-server; killed (SIGKILL) if the test leaves it running.
-class Child {
- public:
-  /// Starts the binary with these arguments; with `pin`, from a thread pinned to one CPU, so the
-  /// child inherits that one-CPU affinity mask.
-  explicit Child(const std::vector<std::string>& args, bool pin = false) {
-    std::vector<std::string> argv_strings = {RSTAR_SERVER_BINARY};
-    argv_strings.insert(argv_strings.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    for (auto& s : argv_strings)
-      argv.push_back(s.data());
-    argv.push_back(nullptr);
-    int rc = 0;
-    std::thread spawner([&] {
-      if (pin) {
-        cpu_set_t set;
-        CPU_ZERO(&set);
-        if (sched_getaffinity(0, sizeof set, &set) != 0) {
-          rc = errno;
-          return;
-        }
-        cpu_set_t one;
-        CPU_ZERO(&one);
-        for (int cpu = 0; cpu < CPU_SETSIZE; ++cpu) {
-          if (CPU_ISSET(cpu, &set)) {
-            CPU_SET(cpu, &one);
-            break;
-          }
-        }
-        if (sched_setaffinity(0, sizeof one, &one) != 0) {
-          rc = errno;
-          return;
-        }
-      }
-      rc = posix_spawn(&pid_, argv[0], nullptr, nullptr, argv.data(), environ);
-    });
-    spawner.join();
-    if (rc != 0) {
-      pid_ = -1;
-      ADD_FAILURE() << "cannot start " << RSTAR_SERVER_BINARY << ": " << std::strerror(rc);
+/// rstar-server with these arguments; killed (SIGKILL) if the test leaves it running.
+ChildProcess start_server(const std::vector<std::string>& args) {
+  std::vector<std::string> argv = {RSTAR_SERVER_BINARY};
+  argv.insert(argv.end(), args.begin(), args.end());
+  return ChildProcess({.argv = argv});
+}
+
+/// Restricts the calling thread to the first CPU it may run on; false (with a failure) when it
+/// cannot.
+bool pin_to_one_cpu() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof set, &set) != 0) {
+    ADD_FAILURE() << "sched_getaffinity: " << std::strerror(errno);
+    return false;
+  }
+  cpu_set_t one;
+  CPU_ZERO(&one);
+  for (int cpu = 0; cpu < CPU_SETSIZE; ++cpu) {
+    if (CPU_ISSET(cpu, &set)) {
+      CPU_SET(cpu, &one);
+      break;
     }
   }
-  ~Child() {
-    if (pid_ > 0) {
-      ::kill(pid_, SIGKILL);
-      ::waitpid(pid_, nullptr, 0);
-    }
+  if (sched_setaffinity(0, sizeof one, &one) != 0) {
+    ADD_FAILURE() << "sched_setaffinity: " << std::strerror(errno);
+    return false;
   }
-  Child(const Child&) = delete;
-  Child& operator=(const Child&) = delete;
+  return true;
+}
 
-  bool started() const { return pid_ > 0; }
-  void signal(int sig) const { ::kill(pid_, sig); }
+/// start_server from a thread pinned to one CPU, so the child inherits that one-CPU affinity
+/// mask; not started when the thread cannot be pinned.
+ChildProcess start_pinned_server(const std::vector<std::string>& args) {
+  std::optional<ChildProcess> child;
+  std::thread spawner([&] {
+    if (pin_to_one_cpu()) child.emplace(start_server(args));
+  });
+  spawner.join();
+  return child ? std::move(*child) : ChildProcess(ChildOptions{});
+}
 
-  /// The exit code, waiting at most kPatience; nullopt when it did not exit normally in time.
-  std::optional<int> wait_exit() {
-    auto exited = std::async(std::launch::async, [pid = pid_] {
-      int status = 0;
-      while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-      }
-      return status;
-    });
-    if (exited.wait_for(kPatience) != std::future_status::ready) {
-      ::kill(pid_, SIGKILL);  // the waitpid above then returns
-      exited.get();
-      pid_ = -1;
-      ADD_FAILURE() << "rstar-server did not exit within the patience";
-      return std::nullopt;
-    }
-    const int status = exited.get();
-    pid_ = -1;
-    if (!WIFEXITED(status)) {
-      ADD_FAILURE() << "rstar-server ended by signal "
-                    << (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
-      return std::nullopt;
-    }
-    return WEXITSTATUS(status);
+/// The exit code, waiting at most kPatience; nullopt (with a failure) when it did not exit
+/// normally in time.
+std::optional<int> wait_exit(ChildProcess& server) {
+  const auto status = server.wait_for(kPatience);
+  if (!status) {
+    ADD_FAILURE() << "rstar-server did not exit within the patience";
+    return std::nullopt;
   }
-
- private:
-  pid_t pid_ = -1;
-};
+  if (!status->exited()) {
+    ADD_FAILURE() << "rstar-server ended by signal " << status->signal;
+    return std::nullopt;
+  }
+  return status->code;
+}
 
 std::vector<std::string> base_args(std::uint32_t domain, const std::string& partition,
                                    const std::string& server_id) {
@@ -130,8 +102,8 @@ TEST(Binary, SigtermAnswersEveryRequestExactlyOnceAndExitsZero) {
   const std::string id = server_id_for("sigterm");
   auto args = base_args(kDomain, partition, id);
   args.insert(args.end(), {"--workers", "1", "--queue", "2", "--shutdown-grace-ms", "0"});
-  Child server(args);
-  ASSERT_TRUE(server.started());
+  auto server = start_server(args);
+  ASSERT_TRUE(server.started()) << server.error();
   TestClient client(kDomain, partition);
   ASSERT_TRUE(client.connect());
   auto from_it = [&](auto pred) {
@@ -149,7 +121,7 @@ TEST(Binary, SigtermAnswersEveryRequestExactlyOnceAndExitsZero) {
   ASSERT_TRUE(client.await_replies(2));
 
   server.signal(SIGTERM);
-  EXPECT_EQ(server.wait_exit(), 0);
+  EXPECT_EQ(wait_exit(server), 0);
   ASSERT_TRUE(client.await_replies(5));
   EXPECT_EQ(client.reply_to(1)->status, StatusCode::shutting_down);  // stopped: grace 0
   EXPECT_THAT(client.reply_to(1)->message, ::testing::HasSubstr("planning stopped"));
@@ -173,8 +145,8 @@ TEST(Binary, SigintLetsTheRunningRequestFinish) {
   // A grace far longer than the search, even under a sanitizer on a loaded machine: the test is
   // that a running request is let finish, not how long the default grace is.
   args.insert(args.end(), {"--workers", "1", "--shutdown-grace-ms", "25000"});
-  Child server(args);
-  ASSERT_TRUE(server.started());
+  auto server = start_server(args);
+  ASSERT_TRUE(server.started()) << server.error();
   TestClient client(kDomain + 1, partition);
   ASSERT_TRUE(client.connect());
   static const wire::OccupancyGridMsg grid = wire::to_occupancy(test::walled_goal_grid(1024));
@@ -187,7 +159,7 @@ TEST(Binary, SigintLetsTheRunningRequestFinish) {
     return s.server_id == id && s.in_flight + s.served > 0;
   }));
   server.signal(SIGINT);
-  EXPECT_EQ(server.wait_exit(), 0);
+  EXPECT_EQ(wait_exit(server), 0);
   const auto reply = client.reply_to(1);
   ASSERT_TRUE(reply);
   EXPECT_EQ(reply->status, StatusCode::no_path) << reply->message;
@@ -199,25 +171,25 @@ TEST(Binary, WorkersFollowTheFlag) {
   const std::string id = server_id_for("workers");
   auto args = base_args(kDomain + 2, partition, id);
   args.insert(args.end(), {"--workers", "3"});
-  Child server(args);
-  ASSERT_TRUE(server.started());
+  auto server = start_server(args);
+  ASSERT_TRUE(server.started()) << server.error();
   TestClient client(kDomain + 2, partition);
   const auto status =
       client.await_status([&](const wire::ServerStatusMsg& s) { return s.server_id == id; });
   ASSERT_TRUE(status);
   EXPECT_EQ(status->workers, 3u);
   server.signal(SIGTERM);
-  EXPECT_EQ(server.wait_exit(), 0);
+  EXPECT_EQ(wait_exit(server), 0);
 }
 
 TEST(Binary, WorkersDefaultToTheUsableCoresAndFollowTheCpuAffinity) {
   const std::string partition = test::unique_partition();
   const std::string pinned_id = server_id_for("pinned");
   const std::string free_id = server_id_for("free");
-  Child pinned(base_args(kDomain + 3, partition, pinned_id), /*pin=*/true);
-  Child free(base_args(kDomain + 3, partition, free_id));
-  ASSERT_TRUE(pinned.started());
-  ASSERT_TRUE(free.started());
+  auto pinned = start_pinned_server(base_args(kDomain + 3, partition, pinned_id));
+  auto free = start_server(base_args(kDomain + 3, partition, free_id));
+  ASSERT_TRUE(pinned.started()) << pinned.error();
+  ASSERT_TRUE(free.started()) << free.error();
   TestClient client(kDomain + 3, partition);
   const auto one =
       client.await_status([&](const wire::ServerStatusMsg& s) { return s.server_id == pinned_id; });
@@ -229,14 +201,14 @@ TEST(Binary, WorkersDefaultToTheUsableCoresAndFollowTheCpuAffinity) {
   EXPECT_EQ(all->workers, usable_cores());  // same machine, same cgroup as this test
   pinned.signal(SIGTERM);
   free.signal(SIGTERM);
-  EXPECT_EQ(pinned.wait_exit(), 0);
-  EXPECT_EQ(free.wait_exit(), 0);
+  EXPECT_EQ(wait_exit(pinned), 0);
+  EXPECT_EQ(wait_exit(free), 0);
 }
 
 TEST(Binary, ABadOptionExitsWithTheUsageCode) {
-  Child server({"--queue", "0"});
-  ASSERT_TRUE(server.started());
-  EXPECT_EQ(server.wait_exit(), 2);
+  auto server = start_server({"--queue", "0"});
+  ASSERT_TRUE(server.started()) << server.error();
+  EXPECT_EQ(wait_exit(server), 2);
 }
 
 }  // namespace

@@ -7,10 +7,6 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
@@ -24,21 +20,19 @@
 #include <thread>
 #include <vector>
 
+#include "child_process.hpp"
 #include "rstar/wire/convert.hpp"
 #include "rstar/wire/endpoints.hpp"
-#include "server_process.hpp"
 #include "server_test_util.hpp"
-
-extern char** environ;
 
 namespace rstar::server {
 namespace {
 
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
+using rstar::test::ChildProcess;
+using rstar::test::rss_kb;
 using test::kPatience;
-using test::rss_kb;
-using test::ServerProcess;
 using test::TestClient;
 using wire::StatusCode;
 
@@ -117,9 +111,10 @@ std::vector<Hostile> hostile_kinds() {
 
 TEST(Flood, EveryHostileRequestIsRefusedWhileAWellBehavedClientIsServedAndMemoryStaysFlat) {
   const std::string partition = test::unique_partition();
-  ServerProcess server({"--domain", std::to_string(kDomain), "--partition", partition, "--workers",
-                        "1", "--queue", "64", "--max-cells", "1000000", "--log-level", "warn"});
-  ASSERT_GT(server.pid(), 0);
+  ChildProcess server({.argv = {RSTAR_SERVER_BINARY, "--domain", std::to_string(kDomain),
+                                "--partition", partition, "--workers", "1", "--queue", "64",
+                                "--max-cells", "1000000", "--log-level", "warn"}});
+  ASSERT_GT(server.pid(), 0) << server.error();
 
   wire::dds::Participant participant(kDomain);
   wire::EndpointOptions where;
@@ -258,7 +253,7 @@ TEST(Flood, EveryHostileRequestIsRefusedWhileAWellBehavedClientIsServedAndMemory
       "the first %zu, %ld kB at the end (%+ld kB)\n",
       total, seconds, static_cast<double>(total) / seconds, write_timeouts, polite_ok.load(),
       polite_p50, polite_max, rss_warm, warm_up, rss_end, growth);
-  EXPECT_EQ(server.stop(), 0);
+  EXPECT_EQ(server.stop().code, 0);
 }
 
 }  // namespace

@@ -18,10 +18,6 @@
 #include <dds/ddsi/ddsi_cdrstream.h>
 #include <dds/ddsi/ddsi_serdata.h>
 #include <gtest/gtest.h>
-#include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <atomic>
 #include <cerrno>
@@ -36,21 +32,19 @@
 #include <vector>
 
 #include "c_convert.hpp"
+#include "child_process.hpp"
 #include "rstar/wire/endpoints.hpp"
-#include "server_process.hpp"
 #include "server_test_util.hpp"
 #include "typed.hpp"
-
-extern char** environ;
 
 namespace rstar::server {
 namespace {
 
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
+using rstar::test::ChildProcess;
+using rstar::test::rss_kb;
 using test::kPatience;
-using test::rss_kb;
-using test::ServerProcess;
 using test::TestClient;
 using wire::StatusCode;
 namespace dds = wire::dds;
@@ -62,9 +56,8 @@ std::size_t garbage_size() {
   return 24'000;
 }
 
-bool alive(pid_t pid) {
-  int status = 0;
-  return ::waitpid(pid, &status, WNOHANG) == 0;
+bool alive(ChildProcess& process) {
+  return !process.poll();
 }
 
 /// The XCDR2 bytes (header included) a writer sends for the request.
@@ -227,9 +220,10 @@ class RawRequestWriter {
 
 TEST(Garbage, RawGarbageOnTheRequestTopicLeavesTheServerServing) {
   const std::string partition = test::unique_partition();
-  ServerProcess server({"--domain", std::to_string(kDomain), "--partition", partition, "--workers",
-                        "1", "--log-level", "error"});
-  ASSERT_GT(server.pid(), 0);
+  ChildProcess server(
+      {.argv = {RSTAR_SERVER_BINARY, "--domain", std::to_string(kDomain), "--partition", partition,
+                "--workers", "1", "--log-level", "error"}});
+  ASSERT_GT(server.pid(), 0) << server.error();
 
   dds::Participant participant(kDomain);
   RawRequestWriter raw(participant, partition);
@@ -330,7 +324,7 @@ TEST(Garbage, RawGarbageOnTheRequestTopicLeavesTheServerServing) {
           ++not_made;
         }
       }
-      ASSERT_TRUE(alive(server.pid())) << "rstar-server died during " << kGarbageNames[k];
+      ASSERT_TRUE(alive(server)) << "rstar-server died during " << kGarbageNames[k];
     }
   }
   // Every garbage sample reached the server (acknowledged by its reader), then its memory.
@@ -340,7 +334,7 @@ TEST(Garbage, RawGarbageOnTheRequestTopicLeavesTheServerServing) {
   done = true;
   well_behaved.join();
 
-  ASSERT_TRUE(alive(server.pid())) << "rstar-server died";
+  ASSERT_TRUE(alive(server)) << "rstar-server died";
   EXPECT_EQ(not_made, 0u);
   EXPECT_GT(polite_ok.load(), 0);
   EXPECT_EQ(polite_bad.load(), 0);
@@ -370,7 +364,7 @@ TEST(Garbage, RawGarbageOnTheRequestTopicLeavesTheServerServing) {
 #ifndef RSTAR_SANITIZED
   EXPECT_LT(total_growth, 8 * 1024L) << "rstar-server grew by " << total_growth << " kB";
 #endif
-  EXPECT_EQ(server.stop(), 0);
+  EXPECT_EQ(server.stop().code, 0);
 }
 
 }  // namespace
