@@ -5,16 +5,11 @@
 // unusable with the loopback configuration: its ports pass 65535 from participant index 63).
 
 #include <gtest/gtest.h>
-#include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
-#include <cerrno>
 #include <chrono>
-#include <cstring>
 #include <functional>
 #include <future>
 #include <iostream>
@@ -26,18 +21,19 @@
 #include <thread>
 #include <vector>
 
+#include "child_process.hpp"
 #include "cli/load_engine.hpp"
 #include "cli/load_report.hpp"
 #include "rstar/client/client.hpp"
 #include "rstar/core/testbed.hpp"
-
-extern char** environ;
 
 namespace rstar::client {
 namespace {
 
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
+using test::ChildOptions;
+using test::ChildProcess;
 
 /// Waits that end this way only when a test fails.
 constexpr auto kPatience = 60s;
@@ -52,53 +48,6 @@ bool eventually(const std::function<bool()>& condition) {
   return true;
 }
 
-/// A child process (rstar-server or rstar-client), SIGKILLed if the test leaves it running.
-class Child {
- public:
-  Child(const char* binary, const std::vector<std::string>& args,
-        const std::vector<std::string>& extra_env = {}) {
-    std::vector<std::string> argv_strings = {binary};
-    argv_strings.insert(argv_strings.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    for (auto& s : argv_strings)
-      argv.push_back(s.data());
-    argv.push_back(nullptr);
-    std::vector<std::string> env_strings;
-    for (char** e = environ; *e != nullptr; ++e) {
-      const std::string entry(*e);
-      bool replaced = false;
-      for (const std::string& x : extra_env)
-        replaced = replaced || entry.substr(0, entry.find('=')) == x.substr(0, x.find('='));
-      if (!replaced) env_strings.push_back(entry);
-    }
-    env_strings.insert(env_strings.end(), extra_env.begin(), extra_env.end());
-    std::vector<char*> envp;
-    for (auto& s : env_strings)
-      envp.push_back(s.data());
-    envp.push_back(nullptr);
-    const int rc = posix_spawn(&pid_, binary, nullptr, nullptr, argv.data(), envp.data());
-    if (rc != 0) {
-      pid_ = -1;
-      ADD_FAILURE() << "cannot start " << binary << ": " << std::strerror(rc);
-    }
-  }
-  ~Child() { kill9(); }
-  Child(const Child&) = delete;
-  Child& operator=(const Child&) = delete;
-
-  bool started() const { return pid_ > 0; }
-  void kill9() {
-    if (pid_ <= 0) return;
-    ::kill(pid_, SIGKILL);
-    while (::waitpid(pid_, nullptr, 0) < 0 && errno == EINTR) {
-    }
-    pid_ = -1;
-  }
-
- private:
-  pid_t pid_ = -1;
-};
-
 std::string unique_partition() {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
   return "rstar-scale-test/" + std::to_string(::getpid()) + "/" + info->name();
@@ -111,15 +60,17 @@ std::string server_id(const std::string& name) {
 /// The loopback configuration with a 2 s participant lease, for processes a test kills.
 const std::string kShortLease = std::string("CYCLONEDDS_URI=file://") + RSTAR_SHORT_LEASE_CONFIG;
 
-std::unique_ptr<Child> start_server(std::uint32_t domain, const std::string& partition,
-                                    const std::string& id, int workers = 1,
-                                    const std::vector<std::string>& env = {}) {
-  return std::make_unique<Child>(
-      RSTAR_SERVER_BINARY,
-      std::vector<std::string>{"--domain", std::to_string(domain), "--partition", partition,
-                               "--server-id", id, "--workers", std::to_string(workers),
-                               "--status-period-ms", "50", "--log-level", "warn"},
-      env);
+/// rstar-server as a child process, SIGKILLed if the test leaves it running.
+std::unique_ptr<ChildProcess> start_server(std::uint32_t domain, const std::string& partition,
+                                           const std::string& id, int workers = 1,
+                                           const std::vector<std::string>& env = {}) {
+  auto child = std::make_unique<ChildProcess>(
+      ChildOptions{.argv = {RSTAR_SERVER_BINARY, "--domain", std::to_string(domain), "--partition",
+                            partition, "--server-id", id, "--workers", std::to_string(workers),
+                            "--status-period-ms", "50", "--log-level", "warn"},
+                   .env = env});
+  EXPECT_TRUE(child->started()) << child->error();
+  return child;
 }
 
 ClientOptions options_for(std::uint32_t domain, const std::string& partition) {
@@ -161,7 +112,7 @@ core::TestbedTask task(std::int32_t size = 201) {
 /// servers: each request is planned by exactly one of them.
 void every_request_planned_once(std::uint32_t domain, std::size_t servers) {
   const std::string partition = unique_partition();
-  std::vector<std::unique_ptr<Child>> children;
+  std::vector<std::unique_ptr<ChildProcess>> children;
   std::vector<std::string> ids;
   for (std::size_t i = 0; i < servers; ++i) {
     ids.push_back(server_id("once" + std::to_string(i)));
@@ -316,7 +267,7 @@ TEST(Scale, KillNineOfAServerDuringALoadRunFailsOverAndARestartedServerRejoins) 
     if (n < kRequests / 5 || killed.exchange(true)) return;
     std::lock_guard lock(kill_mutex);
     killed_at = Clock::now();
-    server_b->kill9();
+    server_b->kill();
   });
   ASSERT_TRUE(killed.load());
   const cli::LoadSummary& s = run.summary;
@@ -367,30 +318,30 @@ TEST(Scale, AClientKilledMidRunLeavesNothingBehindOnTheServer) {
   const auto server = start_server(kDomain, partition, id, 1);
   // A real rstar-client load with far more in flight than the one worker plans (A* across a
   // 3001² grid), on the 2 s lease: its queue is long when it dies.
-  Child load(RSTAR_CLIENT_BINARY,
-             {"load",
-              "--domain",
-              std::to_string(kDomain),
-              "--partition",
-              partition,
-              "--testbed",
-              "rect",
-              "--testbed-count",
-              "1",
-              "--testbed-size",
-              "3001",
-              "--map-ref",
-              "-a",
-              "astar",
-              "-c",
-              "48",
-              "-d",
-              "120",
-              "-q",
-              "--server-wait-ms",
-              "120000"},
-             {kShortLease});
-  ASSERT_TRUE(load.started());
+  ChildProcess load({.argv = {RSTAR_CLIENT_BINARY,
+                              "load",
+                              "--domain",
+                              std::to_string(kDomain),
+                              "--partition",
+                              partition,
+                              "--testbed",
+                              "rect",
+                              "--testbed-count",
+                              "1",
+                              "--testbed-size",
+                              "3001",
+                              "--map-ref",
+                              "-a",
+                              "astar",
+                              "-c",
+                              "48",
+                              "-d",
+                              "120",
+                              "-q",
+                              "--server-wait-ms",
+                              "120000"},
+                     .env = {kShortLease}});
+  ASSERT_TRUE(load.started()) << load.error();
   Client observer(options_for(kDomain, partition));  // reads statuses, sends nothing
   auto status = [&]() -> std::optional<ServerInfo> {
     for (const ServerInfo& s : observer.servers(100ms))
@@ -401,7 +352,7 @@ TEST(Scale, AClientKilledMidRunLeavesNothingBehindOnTheServer) {
     const auto s = status();
     return s && s->queue_depth >= 10 && s->clients == 1;
   })) << "the load client's work never queued up";
-  load.kill9();
+  load.kill();
   const auto killed_at = Clock::now();
   // Within the lease and a margin: no queued work, no per-client state, the queue dropped.
   const auto margin = 2s + 20s;
