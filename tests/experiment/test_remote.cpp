@@ -5,14 +5,10 @@
 // it with the same report as an uninterrupted remote run; no server is exit code 3.
 
 #include <gtest/gtest.h>
-#include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <cstdlib>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -22,12 +18,11 @@
 #include <thread>
 #include <vector>
 
+#include "child_process.hpp"
 #include "cli/run_cli.hpp"
 #include "cli_run.hpp"
 #include "rstar/records/records.hpp"
 #include "test_support.hpp"
-
-extern char** environ;
 
 namespace rstar::cli {
 namespace {
@@ -69,6 +64,7 @@ std::string street_maps() {
     }                                                                                     \
   } while (false)
 
+using test::ChildProcess;
 using test::CliRun;
 using test::run;
 
@@ -78,49 +74,15 @@ std::vector<std::string> with(std::vector<std::string> args, const std::vector<s
 }
 
 /// A running rstar-server binary; SIGKILLed if still running at the end.
-class ServerProcess {
- public:
-  ServerProcess(const std::string& partition, const std::string& id,
-                const std::vector<std::string>& more = {}) {
-    std::vector<std::string> args = {RSTAR_SERVER_BINARY,
-                                     "--domain",
-                                     std::to_string(kDomain),
-                                     "--partition",
-                                     partition,
-                                     "--server-id",
-                                     id,
-                                     "--workers",
-                                     "2",
-                                     "--status-period-ms",
-                                     "100",
-                                     "--log-level",
-                                     "warn"};
-    args.insert(args.end(), more.begin(), more.end());
-    std::vector<char*> argv;
-    for (std::string& a : args)
-      argv.push_back(a.data());
-    argv.push_back(nullptr);
-    const int rc = posix_spawn(&pid_, argv[0], nullptr, nullptr, argv.data(), environ);
-    if (rc != 0) {
-      pid_ = -1;
-      ADD_FAILURE() << "cannot start " << RSTAR_SERVER_BINARY << ": " << std::strerror(rc);
-    }
-  }
-  ~ServerProcess() { kill(); }
-  ServerProcess(const ServerProcess&) = delete;
-  ServerProcess& operator=(const ServerProcess&) = delete;
-
-  bool started() const { return pid_ > 0; }
-  void kill() {
-    if (pid_ <= 0) return;
-    ::kill(pid_, SIGKILL);
-    ::waitpid(pid_, nullptr, 0);
-    pid_ = -1;
-  }
-
- private:
-  pid_t pid_ = -1;
-};
+ChildProcess start_server(const std::string& partition, const std::string& id,
+                          const std::vector<std::string>& more = {}) {
+  ChildProcess server({.argv = with({RSTAR_SERVER_BINARY, "--domain", std::to_string(kDomain),
+                                     "--partition", partition, "--server-id", id, "--workers", "2",
+                                     "--status-period-ms", "100", "--log-level", "warn"},
+                                    more)});
+  EXPECT_TRUE(server.started()) << server.error();
+  return server;
+}
 
 std::vector<std::string> remote_args(const std::string& partition) {
   return {"--remote",         "--domain", std::to_string(kDomain), "--partition", partition,
@@ -152,7 +114,7 @@ TEST(ExperimentRemote, QuickGivesTheLocalRecordsInEveryFieldButTimesCpuAndServer
   const std::string server_id = "exp-remote-" + std::to_string(getpid());
   // Room for three requests (two planning, one queued) against eight in flight: busy answers
   // are certain, and must be retried, not recorded.
-  ServerProcess server(partition, server_id, {"--queue", "1"});
+  auto server = start_server(partition, server_id, {"--queue", "1"});
   ASSERT_TRUE(server.started());
 
   const fs::path local = scratch("quick_local");
@@ -206,7 +168,7 @@ TEST(ExperimentRemote, MoreGridsThanAServerHoldsGoThroughInBatches) {
   // 70 grids (a server holds at most 64 maps): published 16 at a time and withdrawn when done,
   // with the same records as locally.
   const std::string partition = partition_of_test();
-  ServerProcess server(partition, "exp-remote-many-" + std::to_string(getpid()));
+  auto server = start_server(partition, "exp-remote-many-" + std::to_string(getpid()));
   ASSERT_TRUE(server.started());
   const fs::path local = scratch("many_local");
   const fs::path remote = scratch("many_remote");
@@ -244,13 +206,13 @@ TEST(ExperimentRemote, AServerLostMidRunIsExitThreeAndResumeOnAnotherFinishesThe
   const fs::path reference = scratch("resume_reference");
   const fs::path dir = scratch("resume_killed");
   {
-    ServerProcess first(partition, "exp-remote-ref-" + std::to_string(getpid()));
+    auto first = start_server(partition, "exp-remote-ref-" + std::to_string(getpid()));
     ASSERT_TRUE(first.started());
     const CliRun r = run(with(resume_design(reference), remote_args(partition)));
     ASSERT_EQ(r.code, kExitOk) << r.err << r.out;
   }
 
-  ServerProcess doomed(partition, "exp-remote-doomed-" + std::to_string(getpid()));
+  auto doomed = start_server(partition, "exp-remote-doomed-" + std::to_string(getpid()));
   ASSERT_TRUE(doomed.started());
   // Kill the server once some runs are recorded (bounded wait); one request at a time, so that
   // the experiment is still running then.
@@ -277,7 +239,7 @@ TEST(ExperimentRemote, AServerLostMidRunIsExitThreeAndResumeOnAnotherFinishesThe
   ASSERT_GT(kept, 0u);
   ASSERT_LT(kept, kResumeRuns);
 
-  ServerProcess second(partition, "exp-remote-second-" + std::to_string(getpid()));
+  auto second = start_server(partition, "exp-remote-second-" + std::to_string(getpid()));
   ASSERT_TRUE(second.started());
   const CliRun resumed = run(with(with(resume_design(dir), remote_args(partition)), {"--resume"}));
   ASSERT_EQ(resumed.code, kExitOk) << resumed.err << resumed.out;
