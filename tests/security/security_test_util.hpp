@@ -3,11 +3,7 @@
 // docker/security/make-dev-pki.sh into it, a Moving AI map file, and the rstar binaries run as
 // child processes with their output captured.
 
-#include <fcntl.h>
 #include <gtest/gtest.h>
-#include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -15,14 +11,12 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
-#include <thread>
 #include <vector>
 
-extern char** environ;
+#include "child_process.hpp"
 
 namespace rstar::test {
 
@@ -70,76 +64,15 @@ inline void write_text(const fs::path& file, const std::string& text) {
   if (!out) throw std::runtime_error("cannot write " + file.string());
 }
 
-/// A child process with stdout and stderr going to files; killed (SIGKILL) if still running on
-/// destruction. Started from the calling thread, so it inherits that thread's namespaces.
-class Child {
- public:
-  Child(const std::vector<std::string>& argv, const fs::path& out, const fs::path& err)
-      : out_(out), err_(err) {
-    std::vector<std::string> args = argv;
-    std::vector<char*> cargv;
-    for (auto& a : args)
-      cargv.push_back(a.data());
-    cargv.push_back(nullptr);
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
-    posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, out.c_str(),
-                                     O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, err.c_str(),
-                                     O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    const int rc = posix_spawn(&pid_, cargv[0], &actions, nullptr, cargv.data(), environ);
-    posix_spawn_file_actions_destroy(&actions);
-    if (rc != 0) {
-      pid_ = -1;
-      throw std::runtime_error("cannot start " + argv[0] + ": " + std::strerror(rc));
-    }
-  }
-  ~Child() {
-    if (pid_ > 0) {
-      ::kill(pid_, SIGKILL);
-      ::waitpid(pid_, nullptr, 0);
-    }
-  }
-  Child(const Child&) = delete;
-  Child& operator=(const Child&) = delete;
-
-  void signal(int sig) const {
-    if (pid_ > 0) ::kill(pid_, sig);
-  }
-  /// The exit status if it has ended, without waiting.
-  std::optional<int> poll() {
-    if (pid_ <= 0) return status_;
-    int status = 0;
-    if (::waitpid(pid_, &status, WNOHANG) == pid_) {
-      pid_ = -1;
-      status_ = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-    }
-    return status_;
-  }
-  /// The exit code (128 + signal when killed), waiting at most `timeout`; nullopt (and the child
-  /// killed) when it does not end in time.
-  std::optional<int> wait(std::chrono::milliseconds timeout = kPatience) {
-    const auto deadline = std::chrono::steady_clock::now() + timeout;
-    while (!poll()) {
-      if (std::chrono::steady_clock::now() > deadline) {
-        ::kill(pid_, SIGKILL);
-        ::waitpid(pid_, nullptr, 0);
-        pid_ = -1;
-        return std::nullopt;
-      }
-      std::this_thread::sleep_for(10ms);  // waitpid has no timeout; this only bounds the wait
-    }
-    return status_;
-  }
-  std::string out() const { return read_text(out_); }
-  std::string err() const { return read_text(err_); }
-
- private:
-  pid_t pid_ = -1;
-  std::optional<int> status_;
-  fs::path out_, err_;
-};
+/// argv as a child process with stdin from /dev/null and stdout and stderr going to files;
+/// killed (SIGKILL) if still running on destruction. Started from the calling thread, so it
+/// inherits that thread's namespaces. Throws when it cannot be started.
+inline ChildProcess start_child(const std::vector<std::string>& argv, const fs::path& out,
+                                const fs::path& err) {
+  ChildProcess child({.argv = argv, .stdin_from = "/dev/null", .stdout_to = out, .stderr_to = err});
+  if (!child.started()) throw std::runtime_error(child.error());
+  return child;
+}
 
 /// What a finished command said.
 struct Ran {
@@ -151,14 +84,15 @@ struct Ran {
 inline Ran run(const std::vector<std::string>& argv, const fs::path& scratch) {
   static int counter = 0;
   const std::string tag = std::to_string(++counter);
-  Child child(argv, scratch / ("run" + tag + ".out"), scratch / ("run" + tag + ".err"));
+  ChildProcess child =
+      start_child(argv, scratch / ("run" + tag + ".out"), scratch / ("run" + tag + ".err"));
   Ran r;
-  const auto code = child.wait();
-  if (!code) {
+  const auto status = child.wait_for(kPatience);
+  if (!status) {
     ADD_FAILURE() << argv[0] << " did not finish within the patience";
     return r;
   }
-  r.exit_code = *code;
+  r.exit_code = status->shell_code();
   r.out = child.out();
   r.err = child.err();
   return r;

@@ -17,10 +17,12 @@
 #include <sys/socket.h>
 
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
 #include <iostream>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "security_test_util.hpp"
@@ -126,15 +128,15 @@ void capture_in_new_netns(const fs::path& scratch, std::uint32_t domain,
     client_args.insert(client_args.end(), {"--security", (*pki / "client").string()});
   }
   try {
-    Child server(server_args, scratch / "server.out", scratch / "server.err");
-    Child client(client_args, scratch / "client.out", scratch / "client.err");
+    ChildProcess server = start_child(server_args, scratch / "server.out", scratch / "server.err");
+    ChildProcess client = start_child(client_args, scratch / "client.out", scratch / "client.err");
     const auto deadline = std::chrono::steady_clock::now() + kPatience;
     pollfd p{raw, POLLIN, 0};
     while (!client.poll() && std::chrono::steady_clock::now() < deadline) {
       (void)::poll(&p, 1, 50);
       drain(raw, c);
     }
-    c.client_exit = client.wait(1ms);
+    if (const auto status = client.wait_for(1ms)) c.client_exit = status->shell_code();
     // The server's last words (its status disposed, its goodbyes) are on the wire too.
     server.signal(SIGTERM);
     while (!server.poll() && std::chrono::steady_clock::now() < deadline) {
