@@ -22,7 +22,8 @@ function(rstar_add_test name)
         "CYCLONEDDS_URI=set:file://${PROJECT_SOURCE_DIR}/idl/cyclonedds-loopback.xml")
 endfunction()
 
-add_library(rstar_test_support STATIC support/test_support.cpp support/child_process.cpp)
+add_library(rstar_test_support STATIC support/test_support.cpp support/child_process.cpp
+  support/temp_dir.cpp)
 target_include_directories(rstar_test_support PUBLIC support)
 target_link_libraries(rstar_test_support PUBLIC rstar::core GTest::gtest PRIVATE rstar_build_flags)
 

@@ -1,14 +1,12 @@
 #pragma once
-// Helpers of the DDS Security tests: a scratch folder, the development PKI made by
-// docker/security/make-dev-pki.sh into it, a Moving AI map file, and the rstar binaries run as
-// child processes with their output captured.
+// Helpers of the DDS Security tests: the development PKI made by docker/security/make-dev-pki.sh
+// into a scratch folder (TempDir), a Moving AI map file, and the rstar binaries run as child
+// processes with their output captured.
 
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <chrono>
-#include <cstdlib>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -17,6 +15,7 @@
 #include <vector>
 
 #include "child_process.hpp"
+#include "temp_dir.hpp"
 
 namespace rstar::test {
 
@@ -25,31 +24,6 @@ using namespace std::chrono_literals;
 
 /// How long anything may take on a loaded 2-core machine under a sanitizer.
 inline constexpr auto kPatience = 60s;
-
-/// A fresh folder under TMPDIR (else /tmp), removed with everything in it on destruction.
-class TempDir {
- public:
-  TempDir() {
-    const char* base = std::getenv("TMPDIR");
-    std::string pattern =
-        std::string(base != nullptr && *base != '\0' ? base : "/tmp") + "/rstar-security-XXXXXX";
-    if (::mkdtemp(pattern.data()) == nullptr) {
-      throw std::runtime_error("mkdtemp " + pattern + ": " + std::strerror(errno));
-    }
-    path_ = pattern;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
 
 inline std::string read_text(const fs::path& file) {
   std::ifstream in(file, std::ios::binary);
