@@ -32,6 +32,7 @@
 #include "cli/experiment_report.hpp"
 #include "cli/run_cli.hpp"
 #include "cli_run.hpp"
+#include "experiment_test_util.hpp"
 #include "rstar/records/records.hpp"
 #include "test_support.hpp"
 
@@ -82,6 +83,8 @@ std::string csv_without_times(const std::string& csv) {
 
 using test::CliRun;
 using test::run;
+using test::scratch;
+using test::street_maps;
 
 /// Runs the command in-process with hooks (run_cli has none).
 CliRun run_with_hooks(const ExperimentCommand& command, const ExperimentHooks& hooks) {
@@ -100,20 +103,6 @@ CliRun run_with_hooks(const ExperimentCommand& command, const ExperimentHooks& h
   r.out = out.str();
   r.err = err.str();
   return r;
-}
-
-/// A fresh folder of this process (ctest runs the tests of this file in parallel processes).
-fs::path scratch(const std::string& name) {
-  const fs::path dir =
-      fs::temp_directory_path() / ("rstar_experiment_" + name + "_" + std::to_string(getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
-
-std::string street_maps() {
-  const auto maps = test::maps_dir();
-  return maps ? (*maps / "movingai" / "street").string() : std::string();
 }
 
 void expect_nonempty_file(const fs::path& file) {

@@ -21,6 +21,7 @@
 #include "child_process.hpp"
 #include "cli/run_cli.hpp"
 #include "cli_run.hpp"
+#include "experiment_test_util.hpp"
 #include "rstar/records/records.hpp"
 #include "test_support.hpp"
 
@@ -43,19 +44,6 @@ std::string slurp(const fs::path& file) {
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
-fs::path scratch(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() /
-                       ("rstar_experiment_remote_" + name + "_" + std::to_string(getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
-
-/// The street maps the city grids need: CI always has them; elsewhere the test is skipped.
-std::string street_maps() {
-  const auto maps = test::maps_dir();
-  return maps ? (*maps / "movingai" / "street").string() : std::string();
-}
 #define REQUIRE_STREET_MAPS(maps)                                                         \
   do {                                                                                    \
     if ((maps).empty()) {                                                                 \
@@ -67,6 +55,8 @@ std::string street_maps() {
 using test::ChildProcess;
 using test::CliRun;
 using test::run;
+using test::scratch;
+using test::street_maps;
 
 std::vector<std::string> with(std::vector<std::string> args, const std::vector<std::string>& more) {
   args.insert(args.end(), more.begin(), more.end());
@@ -117,8 +107,8 @@ TEST(ExperimentRemote, QuickGivesTheLocalRecordsInEveryFieldButTimesCpuAndServer
   auto server = start_server(partition, server_id, {"--queue", "1"});
   ASSERT_TRUE(server.started());
 
-  const fs::path local = scratch("quick_local");
-  const fs::path remote = scratch("quick_remote");
+  const fs::path local = scratch("remote_quick_local");
+  const fs::path remote = scratch("remote_quick_remote");
   const std::vector<std::string> quick = {"--quick", "--maps", maps, "-q", "--no-plots"};
   const CliRun l = run(with({"experiment", "--out", local.string()}, quick));
   ASSERT_EQ(l.code, kExitOk) << l.err << l.out;
@@ -170,8 +160,8 @@ TEST(ExperimentRemote, MoreGridsThanAServerHoldsGoThroughInBatches) {
   const std::string partition = partition_of_test();
   auto server = start_server(partition, "exp-remote-many-" + std::to_string(getpid()));
   ASSERT_TRUE(server.started());
-  const fs::path local = scratch("many_local");
-  const fs::path remote = scratch("many_remote");
+  const fs::path local = scratch("remote_many_local");
+  const fs::path remote = scratch("remote_many_remote");
   const std::vector<std::string> design = {"--series", "w",         "--types",    "rect",
                                            "--grids",  "70",        "--variants", "tail_safe",
                                            "-q",       "--no-plots"};
@@ -203,8 +193,8 @@ constexpr std::size_t kResumeRuns = 2 + 39 * 40;
 
 TEST(ExperimentRemote, AServerLostMidRunIsExitThreeAndResumeOnAnotherFinishesTheSameReport) {
   const std::string partition = partition_of_test();
-  const fs::path reference = scratch("resume_reference");
-  const fs::path dir = scratch("resume_killed");
+  const fs::path reference = scratch("remote_resume_reference");
+  const fs::path dir = scratch("remote_resume_killed");
   {
     auto first = start_server(partition, "exp-remote-ref-" + std::to_string(getpid()));
     ASSERT_TRUE(first.started());
@@ -258,7 +248,7 @@ TEST(ExperimentRemote, AServerLostMidRunIsExitThreeAndResumeOnAnotherFinishesThe
 }
 
 TEST(ExperimentRemote, WithoutAServerItIsTheNoServerExitCode) {
-  const fs::path dir = scratch("no_server");
+  const fs::path dir = scratch("remote_no_server");
   const CliRun r = run({"experiment", "--out", dir.string(), "--quick", "--types", "rect",
                         "--remote", "--domain", std::to_string(kDomain), "--partition",
                         partition_of_test(), "--server-wait-ms", "300", "-q"});
