@@ -16,6 +16,7 @@
 #include <map>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -106,6 +107,23 @@ core::TestbedTask task(std::int32_t size = 201) {
   core::TestbedOptions o;
   o.size = size;
   return core::generate_testbed(core::TestbedType::rect, 1, o);
+}
+
+/// Plans small batches until each server in `ids` has answered one. A status seen is not yet a
+/// writer matched to that server's partition; until it is, the client sends elsewhere.
+bool each_serves(Client& client, const std::set<std::string>& ids) {
+  const core::TestbedTask t = task(51);
+  std::set<std::string> seen;
+  return eventually([&] {
+    std::vector<std::future<Result>> batch;
+    for (std::size_t i = 0; i < 2 * ids.size(); ++i)
+      batch.push_back(client.plan_async(testbed_request(t), kWait));
+    for (auto& f : batch) {
+      const Result r = f.get();
+      if (r.ok()) seen.insert(r.server_id);
+    }
+    return std::includes(seen.begin(), seen.end(), ids.begin(), ids.end());
+  });
 }
 
 /// Several clients plan `per_client` requests each, 8 in flight per client, across `servers`
@@ -256,6 +274,7 @@ TEST(Scale, KillNineOfAServerDuringALoadRunFailsOverAndARestartedServerRejoins) 
   Client client(options_for(kDomain, partition));
   ASSERT_TRUE(client.wait_for_server(kWait));
   ASSERT_EQ(await_servers(client, 2).size(), 2u);
+  ASSERT_TRUE(each_serves(client, {a, b}));  // b takes work before it is killed
 
   // Kill -9 server b once a fifth of the run is done; the run goes on.
   constexpr std::uint64_t kRequests = 3000;
@@ -277,7 +296,8 @@ TEST(Scale, KillNineOfAServerDuringALoadRunFailsOverAndARestartedServerRejoins) 
   EXPECT_EQ(s.first_server() + s.after_failover() + s.lost() + s.server_lost(), kRequests);
   EXPECT_EQ(s.no_server(), 0u);
   EXPECT_GT(s.after_failover(), 0u) << "requests outstanding on b at the kill went to a";
-  EXPECT_GT(s.servers().at(b), 0u) << "b answered before it died";
+  ASSERT_TRUE(s.servers().contains(b)) << "b answered before it died";
+  EXPECT_GT(s.servers().at(b), 0u);
   EXPECT_NE(run.report.find("after failover"), std::string::npos);
   // The time from the kill to the first re-sent request answered (a figure, not a check).
   std::int64_t first_failover_us = INT64_MAX;
@@ -303,6 +323,7 @@ TEST(Scale, KillNineOfAServerDuringALoadRunFailsOverAndARestartedServerRejoins) 
       if (info.id == b) return true;
     return false;
   }));
+  ASSERT_TRUE(each_serves(client, {a, b}));
   const LoadRun again = run_load(client, small_workload(), 400);
   std::cout << again.report;
   EXPECT_EQ(again.summary.first_server(), 400u);
