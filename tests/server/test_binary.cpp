@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "child_process.hpp"
+#include "first_cpu.hpp"
 #include "rstar/server/server.hpp"
 #include "server_test_util.hpp"
 
@@ -46,14 +47,7 @@ bool pin_to_one_cpu() {
     ADD_FAILURE() << "sched_getaffinity: " << std::strerror(errno);
     return false;
   }
-  cpu_set_t one;
-  CPU_ZERO(&one);
-  for (int cpu = 0; cpu < CPU_SETSIZE; ++cpu) {
-    if (CPU_ISSET(cpu, &set)) {
-      CPU_SET(cpu, &one);
-      break;
-    }
-  }
+  const cpu_set_t one = test::first_cpu_of(set);
   if (sched_setaffinity(0, sizeof one, &one) != 0) {
     ADD_FAILURE() << "sched_setaffinity: " << std::strerror(errno);
     return false;

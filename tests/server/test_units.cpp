@@ -15,6 +15,7 @@
 #include <thread>
 #include <vector>
 
+#include "first_cpu.hpp"
 #include "job_board.hpp"
 #include "latency.hpp"
 #include "map_store.hpp"
@@ -139,14 +140,7 @@ TEST(UsableCores, FollowsTheAffinityMaskAndIsAtLeastOne) {
   // In a thread pinned to one CPU, sched_getaffinity(0) reports that thread's mask.
   std::size_t pinned = 0;
   std::thread([&] {
-    cpu_set_t one;
-    CPU_ZERO(&one);
-    for (int cpu = 0; cpu < CPU_SETSIZE; ++cpu) {
-      if (CPU_ISSET(cpu, &set)) {
-        CPU_SET(cpu, &one);
-        break;
-      }
-    }
+    const cpu_set_t one = test::first_cpu_of(set);
     ASSERT_EQ(sched_setaffinity(0, sizeof one, &one), 0);
     pinned = usable_cores();
   }).join();
