@@ -55,6 +55,11 @@ constexpr std::intptr_t kStatusToken = 2;
 constexpr auto kStatusGrace = 5s;
 /// A server whose request writer timed out is passed over this long.
 constexpr auto kStallPause = 2s;
+/// A request whose write timed out with no other server to take it is written to the same one
+/// again while it is younger than this (and its deadline allows): a stall of a few seconds (seen
+/// right after another server died, while its writer lingered) is not a full queue. Beyond it the
+/// request ends BUSY.
+constexpr auto kWritePatience = 5s;
 constexpr std::intptr_t kWakeToken = 3;
 
 struct Pending {
@@ -333,7 +338,8 @@ struct Client::Impl {
 
   /// A write to a chosen server timed out: that server takes nothing (its queue is full, or it
   /// died and its lease has not run out yet). It is passed over for a while and the request goes
-  /// to another live server if there is one; false when there is none.
+  /// to another live server if there is one, else to the same one (or the common partitions it
+  /// went to) again within kWritePatience; false when neither.
   bool resend_elsewhere(std::uint64_t request_id) {
     const Links l = links();
     std::shared_ptr<wire::RequestWriter> writer;
@@ -341,17 +347,29 @@ struct Client::Impl {
     {
       std::lock_guard lock(mutex);
       const auto it = pending.find(request_id);
-      if (it == pending.end() || it->second.server.empty()) return false;
+      if (it == pending.end()) return false;
       Pending& p = it->second;
       const auto now = Clock::now();
-      if (const auto r = routes.find(p.server); r != routes.end()) {
-        r->second.passed_over_until = now + kStallPause;
-      }
+      const std::string stalled = p.server;  // empty: the common partitions
+      const auto r = stalled.empty() ? routes.end() : routes.find(stalled);
+      if (r != routes.end()) r->second.passed_over_until = now + kStallPause;
       leave_route(p);
       if (p.deadline <= now) return false;
       writer = route_for(p, now, false, l);
-      if (!writer) return false;
-      ++p.failovers;
+      if (writer) {
+        if (!stalled.empty()) ++p.failovers;
+      } else {
+        // The only way there is: the same one once more.
+        if (now - p.submitted >= kWritePatience) return false;
+        if (stalled.empty()) {
+          writer = requests;
+        } else {
+          if (r == routes.end() || !r->second.matched) return false;
+          p.server = stalled;
+          ++r->second.outstanding;
+          writer = r->second.writer;
+        }
+      }
       msg = p.msg;
     }
     send(*writer, *msg);

@@ -185,6 +185,10 @@ class Server::Impl {
   const ServerOptions& options() const { return options_; }
   bool stop_requested() const { return stop_requested_.load(); }
   void pause_workers(bool paused) { board_.pause(paused); }
+  void pause_intake(bool paused) {
+    intake_paused_ = paused;
+    if (!paused && running_.load()) wake_->trigger();  // the DDS thread takes what waits
+  }
 
  private:
   enum class Phase { serving, draining, stopping };
@@ -268,6 +272,7 @@ class Server::Impl {
   // both take requests.
   std::mutex intake_mutex_;
   std::atomic<Phase> intake_phase_{Phase::serving};
+  std::atomic<bool> intake_paused_{false};  ///< pause_intake()
   MapStore maps_;
   Tombstones tombstones_;
   std::vector<wire::Received<wire::PlanRequestMsg>> request_batch_;
@@ -628,6 +633,7 @@ void Server::Impl::flush_deferred() {
 
 bool Server::Impl::take_requests(Phase phase) {
   request_batch_.clear();
+  if (intake_paused_.load() && phase != Phase::stopping) return false;
   // A few at a time: each may hold a grid of up to 16 MiB.
   if (requests_->take(request_batch_, kRequestBatch) == 0) return false;
   for (const auto& sample : request_batch_) {
@@ -1096,6 +1102,9 @@ const ServerOptions& Server::options() const {
 }
 void Server::pause_workers(bool paused) {
   impl_->pause_workers(paused);
+}
+void Server::pause_intake(bool paused) {
+  impl_->pause_intake(paused);
 }
 
 }  // namespace rstar::server

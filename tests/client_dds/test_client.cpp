@@ -402,6 +402,44 @@ TEST(Client, AFullQueueAnswersBusy) {
   EXPECT_EQ(queued.get().status, Status::ok);
 }
 
+// A server that takes no request for a while (its intake stalls; here it is paused) lets its
+// reader and then the client's writer fill, and the next writes time out. With no other server to
+// take them they are written to the same one again, within the client's write patience (5 s), so
+// that every request is planned once it takes requests again, none ends BUSY.
+TEST(Client, WritesThatTimeOutOnTheOnlyServerAreTriedAgainRatherThanEndedBusy) {
+  const std::string partition = unique_partition();
+  server::ServerOptions so = server_options(kDomain + 13, partition, 1);
+  so.queue_capacity = 512;
+  const auto server = start_server(so);
+  Client client(client_options(kDomain + 13, partition));
+  ASSERT_TRUE(client.wait_for_server(kWait));
+  Request r;
+  r.grid = core::Grid(8, 8);
+  r.query.goal = {7, 7};
+  ASSERT_EQ(client.plan(r, kWait).status, Status::ok);  // the route to the server is in use
+
+  server->pause_intake(true);
+  // The reader holds 32, the writer 32 more: the rest block, time out after 1 s, and are tried
+  // again; intake resumes after 2.5 s.
+  constexpr int kRequests = 80;
+  std::thread resume([&] {
+    std::this_thread::sleep_for(2500ms);
+    server->pause_intake(false);
+  });
+  std::vector<std::future<Result>> results;
+  for (int i = 0; i < kRequests; ++i)
+    results.push_back(client.plan_async(r, kWait));
+  resume.join();
+  int ok = 0;
+  for (auto& f : results) {
+    const Result got = f.get();
+    EXPECT_EQ(got.status, Status::ok) << got.message;
+    ok += got.ok() ? 1 : 0;
+  }
+  EXPECT_EQ(ok, kRequests);
+  EXPECT_EQ(server->counters().received, kRequests + 1u) << "each request written once";
+}
+
 TEST(Client, DestroyingTheClientCompletesItsOutstandingRequests) {
   const std::string partition = unique_partition();
   const auto server = start_server(server_options(kDomain + 10, partition));

@@ -139,6 +139,9 @@ class Server {
   /// requests continue), so a queue can be filled deterministically. Cancels, deadlines and a
   /// stop still apply to queued requests.
   void pause_workers(bool paused);
+  /// For tests: while paused, requests are left in DDS (the request reader fills, then the
+  /// clients' writers, whose writes then time out); resuming takes them all.
+  void pause_intake(bool paused);
 
  private:
   class Impl;
