@@ -173,6 +173,13 @@ class Server::Impl {
   ~Impl() {
     request_stop();
     wait();
+    // Normally gone already (the DDS thread's last act); if not, the listener must not outlive
+    // the members it uses, which are destroyed before requests_.
+    try {
+      if (requests_ && options_.intake_listener) requests_->clear_listener();
+    } catch (...) {
+    }
+    requests_.reset();
   }
 
   void start();
@@ -353,8 +360,12 @@ void Server::Impl::start() {
     // From here request_stop() may trigger wake_; before, the DDS thread's first round sees the
     // stop flag.
     running_ = true;
-    // Requests that arrived before the listener are taken by the DDS thread's first round.
-    if (options_.intake_listener) requests_->set_listener([this] { on_requests(); });
+    if (options_.intake_listener) {
+      requests_->set_listener([this] { on_requests(); });
+      // Requests that arrived before the listener called none: the DDS thread's first round,
+      // at once, takes them.
+      wake_->trigger();
+    }
     dds_thread_ = std::thread([this] { run_dds(); });
   } catch (...) {
     if (options_.intake_listener) requests_->clear_listener();
@@ -558,6 +569,7 @@ void Server::Impl::run_dds() {
     status_->dispose(key);
   } catch (const std::exception& e) {
     spdlog::error("while stopping: {}", e.what());
+    flush_deferred();  // what was deferred before the failure is still answered
   }
   const ServerCounters c = counters();
   spdlog::info(
@@ -613,6 +625,10 @@ void Server::Impl::on_requests() noexcept {
     }
   } catch (...) {
     spdlog::error("request listener: unknown exception");
+    try {
+      wake_->trigger();
+    } catch (...) {
+    }
   }
 }
 
@@ -836,15 +852,21 @@ void Server::Impl::track_client(std::uint64_t publication, const wire::Guid& cli
 }
 
 void Server::Impl::sweep_departed_clients() {
-  const std::vector<std::uint64_t> live = requests_->matched_writers();
-  IntakeLock intake(*this);  // after asking DDS: see IntakeLock
-  if (writer_clients_.empty()) return;
+  // The writers known before DDS is asked which are matched: one that matches (and sends, and is
+  // tracked by the listener) after the question is not taken for one that left.
+  std::vector<std::uint64_t> known;
+  {
+    IntakeLock intake(*this);
+    if (writer_clients_.empty()) return;
+    for (const auto& [writer, clients] : writer_clients_)
+      known.push_back(writer);
+  }
+  const std::vector<std::uint64_t> live = requests_->matched_writers();  // not under the lock
   const std::set<std::uint64_t> matched(live.begin(), live.end());
-  for (auto w = writer_clients_.begin(); w != writer_clients_.end();) {
-    if (matched.contains(w->first)) {
-      ++w;
-      continue;
-    }
+  IntakeLock intake(*this);
+  for (const std::uint64_t writer : known) {
+    const auto w = writer_clients_.find(writer);
+    if (w == writer_clients_.end() || matched.contains(writer)) continue;
     for (const wire::Guid& client : w->second) {
       auto c = client_writers_.find(client);
       if (c == client_writers_.end()) continue;
@@ -857,7 +879,7 @@ void Server::Impl::sweep_departed_clients() {
       spdlog::info("client {} left: {} queued requests dropped unanswered, running ones finish",
                    short_id(client), dropped.size());
     }
-    w = writer_clients_.erase(w);
+    writer_clients_.erase(w);
   }
   known_clients_ = client_writers_.size();
   changed();
