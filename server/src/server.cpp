@@ -280,6 +280,9 @@ class Server::Impl {
   std::mutex intake_mutex_;
   std::atomic<Phase> intake_phase_{Phase::serving};
   std::atomic<bool> intake_paused_{false};  ///< pause_intake()
+  /// Held while maps are taken and applied (the DDS thread and the request listener both do);
+  /// taken before, never under, intake_mutex_.
+  std::mutex map_take_mutex_;
   MapStore maps_;
   Tombstones tombstones_;
   std::vector<wire::Received<wire::PlanRequestMsg>> request_batch_;
@@ -580,6 +583,9 @@ void Server::Impl::run_dds() {
 }
 
 void Server::Impl::take_maps() {
+  // One thread at a time takes and applies, so that a map's updates are applied in order; the
+  // take itself is not under the intake lock (see IntakeLock).
+  std::lock_guard in_order(map_take_mutex_);
   std::vector<wire::Received<wire::MapMsg>> got;
   while (map_reader_->take(got, 8) > 0) {
     IntakeLock intake(*this);  // after the take: see IntakeLock
@@ -605,6 +611,9 @@ void Server::Impl::take_maps() {
 
 void Server::Impl::on_requests() noexcept {
   try {
+    // A map published just before the request that names it is held first (it arrived first):
+    // the DDS thread, woken by it, may not have taken it yet.
+    take_maps();
     bool left = false;
     {
       IntakeLock intake(*this);

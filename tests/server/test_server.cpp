@@ -182,6 +182,26 @@ TEST(Server, MapsByReference) {
   EXPECT_THAT(gone->message, HasSubstr("holds no maps"));
 }
 
+// A robot that publishes a map and at once asks for a plan on it is answered on that map: the map
+// arrived first, and the request listener holds what the map topic brought before it looks the
+// request's map up.
+TEST(Server, ARequestSentRightAfterItsMapIsPlannedOnIt) {
+  Harness h(kDomain + 19);
+  ASSERT_TRUE(h.connected);
+  const core::Grid grid = test::small_grid();
+  core::Query q;
+  q.start = {2, 2};
+  q.goal = {29, 3};
+  q.algorithm = core::Algorithm::astar;
+  for (std::uint32_t version = 1; version <= 20; ++version) {
+    h.client.publish({"lab", version, wire::to_occupancy(grid)});
+    h.client.send(wire::to_request(q, wire::MapRefMsg{"lab", version}, version));
+    const auto reply = h.client.reply_to(version);
+    ASSERT_TRUE(reply);
+    EXPECT_EQ(reply->status, StatusCode::ok) << "version " << version << ": " << reply->message;
+  }
+}
+
 TEST(Server, ServerStartedAfterTheMapWasPublishedHasIt) {
   const std::string partition = test::unique_partition();
   constexpr std::uint32_t domain = kDomain + 2;
