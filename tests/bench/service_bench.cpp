@@ -8,10 +8,11 @@
 //     (--intake thread, as before the request listener), the listener intake (the default) and
 //     the listener with --idle-spin-us (idle workers poll the queue first);
 //  2. the transport's floor for the same payloads: ddsperf ping / pong between two processes on
-//     the same domain and CYCLONEDDS_URI, round-trip p50 and p99, back to back (ddsperf's
-//     default) and paced at the long plans' request rate (both sides idle in between, as with a
-//     planning server); a request and its reply differ in size, so the floor is half the round
-//     trip of each;
+//     the same domain and CYCLONEDDS_URI, back to back (ddsperf's default) and paced at the long
+//     plans' request rate (both sides idle in between, as with a planning server). ddsperf
+//     prints half of each round trip it measures (its latency: source timestamp to the pong's
+//     arrival, divided by 2); a request and its reply differ in size, so the floor of one request
+//     is that figure for the request's payload plus that for the reply's;
 //  3. throughput with 1 and 2 server workers (map references, several requests in flight)
 //     against the same planning run in-process on 1 and 2 threads.
 //
@@ -201,10 +202,10 @@ struct PingFigures {
 };
 
 /// ddsperf ping / pong with samples of `size` bytes for `seconds`; the medians of its per-second
-/// p50 and p99 round-trip figures. rate_hz 0: the next ping as soon as the pong is back (ddsperf's
-/// default); otherwise pings at that rate, so that both sides sit idle in between as they do
-/// while a server plans.
-PingFigures ddsperf_roundtrip(const Options& o, std::size_t size, int seconds, int rate_hz = 0) {
+/// p50 and p99 latency figures (half the round trip: ddsperf divides by 2). rate_hz 0: the next
+/// ping as soon as the pong is back (ddsperf's default); otherwise pings at that rate, so that both
+/// sides sit idle in between as they do while a server plans.
+PingFigures ddsperf_latency(const Options& o, std::size_t size, int seconds, int rate_hz = 0) {
   const std::string domain = std::to_string(o.domain);
   const fs::path pong_out = scratch("pong.out");
   const fs::path ping_out = scratch("ping.out");
@@ -369,10 +370,10 @@ struct Run {
   std::map<int, Throughput> in_process;
 };
 
-/// The transport's floor for a request of payload `a` answered with payload `b`: ddsperf's round
-/// trips are symmetric, so half of each.
+/// The transport's floor for a request of payload `a` answered with payload `b`: ddsperf's
+/// latency (half a symmetric round trip) for each way.
 double floor_us(const std::array<PingFigures, kPayloads>& ping, Payload a, Payload b) {
-  return (ping[a].p50_us + ping[b].p50_us) / 2;
+  return ping[a].p50_us + ping[b].p50_us;
 }
 /// Each kind's floor: back to back for the short plans, paced for the long ones.
 double floor_for(const Run& r, Kind k) {
@@ -445,8 +446,8 @@ Run run_once(const Options& o, int run_index) {
   const double long_latency_us = run.overhead[1][kByRefLong].latency_p50_us;
   run.paced_hz = static_cast<int>(1e6 / std::max(long_latency_us, 100.0));
   for (std::size_t p = 0; p < kPayloads; ++p) {
-    run.ping[p] = ddsperf_roundtrip(o, run.bytes[p], 5);
-    run.ping_paced[p] = ddsperf_roundtrip(o, run.bytes[p], 5, run.paced_hz);
+    run.ping[p] = ddsperf_latency(o, run.bytes[p], 5);
+    run.ping_paced[p] = ddsperf_latency(o, run.bytes[p], 5, run.paced_hz);
   }
 
   // Each service figure right after its in-process twin, so that both see the same machine.
@@ -567,7 +568,8 @@ void print_run(const Run& r, int index) {
                 << fixed(ov.p99_us) << std::right;
     std::cout << "\n";
   }
-  std::cout << "       ddsperf rtt p50 us, back to back / at " << r.paced_hz << " Hz:";
+  std::cout << "       ddsperf latency (half its round trip) p50 us, back to back / at "
+            << r.paced_hz << " Hz:";
   for (std::size_t p = 0; p < kPayloads; ++p) {
     std::cout << "  " << kPayloadNames[p] << " (" << r.bytes[p] << " B) " << fixed(r.ping[p].p50_us)
               << " / " << fixed(r.ping_paced[p].p50_us);
@@ -656,9 +658,9 @@ int main(int argc, char** argv) {
     };
     std::cout << "\nmedians of " << runs.size()
               << " runs (ratio = overhead p50 / the transport's floor, per run, then median; the "
-                 "floor is half of ddsperf's round trip for each direction's payload: back to "
-                 "back for the short plans, paced at the long plans' request rate for the long "
-                 "ones)\n";
+                 "floor is ddsperf's latency, half its round trip, for the request's payload plus "
+                 "that for the reply's: back to back for the short plans, paced at the long plans' "
+                 "request rate for the long ones)\n";
     for (std::size_t k = 0; k < kKinds; ++k) {
       const double floor = med([&](const Run& r) { return floor_for(r, static_cast<Kind>(k)); });
       std::cout << "  " << kKindNames[k] << "  floor p50 " << std::setw(4) << fixed(floor)
@@ -678,7 +680,7 @@ int main(int argc, char** argv) {
                   << "x\n";
       }
     }
-    std::cout << "  ddsperf round trip p50 / p99 us, back to back and paced:";
+    std::cout << "  ddsperf latency (half its round trip) p50 / p99 us, back to back and paced:";
     for (std::size_t p = 0; p < kPayloads; ++p) {
       std::cout << "  " << kPayloadNames[p] << " "
                 << fixed(med([&](const Run& r) { return r.ping[p].p50_us; })) << "/"
