@@ -60,6 +60,8 @@ constexpr auto kStallPause = 2s;
 /// right after another server died, while its writer lingered) is not a full queue. Beyond it the
 /// request ends BUSY.
 constexpr auto kWritePatience = 5s;
+/// How long wait_for_server gives the servers it matched to be routed to (see there).
+constexpr auto kRouteSettle = 1s;
 constexpr std::intptr_t kWakeToken = 3;
 
 struct Pending {
@@ -746,7 +748,23 @@ bool Client::wait_for_server(std::chrono::milliseconds timeout) {
   const auto deadline = Clock::now() + timeout;
   if (!impl_->requests->wait_for_readers(1, timeout)) return false;
   const auto left = std::max(Clock::duration::zero(), deadline - Clock::now());
-  return impl_->replies->wait_for_writers(1, left);
+  if (!impl_->replies->wait_for_writers(1, left)) return false;
+  if (!impl_->options.choose_server) return true;
+  // Every server matched on the common partitions routed to, or the settle time over (a server
+  // that publishes no partition never is).
+  const auto settle_end = std::min(deadline, Clock::now() + kRouteSettle);
+  for (;;) {
+    const std::uint32_t servers = impl_->requests->matched();  // not under the mutex: see Links
+    impl_->refresh_routes();
+    std::size_t routed = 0;
+    {
+      std::lock_guard lock(impl_->mutex);
+      for (const auto& [server_id, route] : impl_->routes)
+        routed += route.matched ? 1 : 0;
+    }
+    if (routed >= servers || Clock::now() >= settle_end) return true;
+    std::this_thread::sleep_for(kDiscoveryPoll);
+  }
 }
 
 std::size_t Client::matched_servers() const {

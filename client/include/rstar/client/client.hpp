@@ -118,7 +118,9 @@ class Client {
   void withdraw_map(const std::string& id);
 
   /// Waits until a server is matched both ways (it can take our requests, we can take its
-  /// replies); false when none is within the timeout.
+  /// replies); false when none is within the timeout. With choose_server, it then gives every
+  /// matched server up to 1 s more (within the timeout) to be routed to (its status seen, a writer
+  /// on its own partition matched), so that a burst sent next spreads over all of them.
   bool wait_for_server(std::chrono::milliseconds timeout);
   /// Servers matched both ways now.
   std::size_t matched_servers() const;
