@@ -160,16 +160,17 @@ class Run {
 void closed_loop_slot(Run& run) {
   try {
     while (!run.stopping()) {
-      const Clock::time_point now = Clock::now();
-      std::optional<std::uint64_t> sequence;
-      if (now >= run.measure_start()) {
-        if (now >= run.measure_end()) break;
-        sequence = run.claim_measured();
-        if (!sequence) break;
-      }
+      // The request is built before the clock is read: a run's end is checked at the moment the
+      // request is handed over (building one with a large grid takes a while in a sanitizer build).
       const std::uint32_t problem = run.next_problem();
       const client::Request request = run.request_for(problem);
       const Clock::time_point first_sent = Clock::now();
+      std::optional<std::uint64_t> sequence;
+      if (first_sent >= run.measure_start()) {
+        if (first_sent >= run.measure_end()) break;
+        sequence = run.claim_measured();
+        if (!sequence) break;
+      }
       Clock::time_point sent = first_sent;
       client::Result result = run.service().plan(request, run.options().reply_wait);
       auto pause = std::chrono::milliseconds(1);
