@@ -22,10 +22,15 @@ function(rstar_add_test name)
         "CYCLONEDDS_URI=set:file://${PROJECT_SOURCE_DIR}/idl/cyclonedds-loopback.xml")
 endfunction()
 
-add_library(rstar_test_support STATIC support/test_support.cpp support/child_process.cpp
-  support/temp_dir.cpp)
+# Child processes for the tests and the benchmarks (no GoogleTest: the benchmarks link it too).
+add_library(rstar_test_process STATIC support/child_process.cpp)
+target_include_directories(rstar_test_process PUBLIC support)
+target_link_libraries(rstar_test_process PRIVATE rstar_build_flags)
+
+add_library(rstar_test_support STATIC support/test_support.cpp support/temp_dir.cpp)
 target_include_directories(rstar_test_support PUBLIC support)
-target_link_libraries(rstar_test_support PUBLIC rstar::core GTest::gtest PRIVATE rstar_build_flags)
+target_link_libraries(rstar_test_support PUBLIC rstar::core rstar_test_process GTest::gtest
+  PRIVATE rstar_build_flags)
 
 add_subdirectory(core)
 if(RSTAR_BUILD_BENCHMARKS)

@@ -25,10 +25,7 @@
 //
 // CYCLONEDDS_URI is used as set; when unset, the loopback configuration of the source tree.
 
-#include <fcntl.h>
 #include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -37,7 +34,6 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <future>
@@ -55,11 +51,10 @@
 #include <tuple>
 #include <vector>
 
+#include "child_process.hpp"
 #include "rstar/client/client.hpp"
 #include "rstar/core/planner.hpp"
 #include "rstar/core/testbed.hpp"
-
-extern char** environ;
 
 namespace {
 
@@ -97,44 +92,13 @@ double median(const std::vector<double>& v) {
   return percentile(v, 0.5);
 }
 
-/// A child process, sent SIGTERM and reaped when it goes away.
-class Child {
- public:
-  Child(const std::vector<std::string>& args, const fs::path& output) {
-    std::vector<char*> argv;
-    for (const auto& a : args)
-      argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, 1, output.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
-                                     0644);
-    posix_spawn_file_actions_adddup2(&actions, 1, 2);
-    const int rc = posix_spawnp(&pid_, argv[0], &actions, nullptr, argv.data(), environ);
-    posix_spawn_file_actions_destroy(&actions);
-    if (rc != 0) throw std::runtime_error("cannot start " + args[0] + ": " + std::strerror(rc));
-  }
-  ~Child() { stop(); }
-  Child(const Child&) = delete;
-  Child& operator=(const Child&) = delete;
-
-  /// Waits for the child to exit by itself; its exit status.
-  int wait() {
-    int status = 0;
-    if (pid_ > 0) waitpid(pid_, &status, 0);
-    pid_ = -1;
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  }
-  pid_t pid() const { return pid_; }
-  void stop() {
-    if (pid_ <= 0) return;
-    kill(pid_, SIGTERM);
-    wait();
-  }
-
- private:
-  pid_t pid_ = -1;
-};
+/// A child process, its stdout and stderr to `output`, sent SIGTERM and reaped when it goes away.
+rstar::test::ChildProcess spawn(const std::vector<std::string>& args, const fs::path& output) {
+  rstar::test::ChildProcess child(
+      {.argv = args, .stdout_to = output, .stderr_to = output, .destroy_signal = SIGTERM});
+  if (!child.started()) throw std::runtime_error(child.error());
+  return child;
+}
 
 fs::path scratch(const std::string& name) {
   return fs::temp_directory_path() /
@@ -147,11 +111,11 @@ class ServerProcess {
   ServerProcess(const Options& o, int workers, const std::string& partition, int idle_spin_us = 0,
                 const std::string& intake = "listener")
       : log_(scratch("server.log")),
-        child_({o.server, "--domain", std::to_string(o.domain), "--partition", partition,
-                "--workers", std::to_string(workers), "--queue", "1024", "--log-level", "warn",
-                "--status-period-ms", "1000", "--idle-spin-us", std::to_string(idle_spin_us),
-                "--intake", intake},
-               log_) {}
+        child_(spawn({o.server, "--domain", std::to_string(o.domain), "--partition", partition,
+                      "--workers", std::to_string(workers), "--queue", "1024", "--log-level",
+                      "warn", "--status-period-ms", "1000", "--idle-spin-us",
+                      std::to_string(idle_spin_us), "--intake", intake},
+                     log_)) {}
   /// CPU time the server process's threads have used so far, in ns resolution (the sum of
   /// /proc/PID/task/*/schedstat; utime and stime count only clock ticks).
   double cpu_us() const {
@@ -167,7 +131,7 @@ class ServerProcess {
 
  private:
   fs::path log_;
-  Child child_;
+  rstar::test::ChildProcess child_;
 };
 
 struct Overhead {
@@ -209,12 +173,13 @@ PingFigures ddsperf_latency(const Options& o, std::size_t size, int seconds, int
   const std::string domain = std::to_string(o.domain);
   const fs::path pong_out = scratch("pong.out");
   const fs::path ping_out = scratch("ping.out");
-  Child pong({o.ddsperf, "-i", domain, "-D", std::to_string(seconds + 5), "pong"}, pong_out);
+  rstar::test::ChildProcess pong =
+      spawn({o.ddsperf, "-i", domain, "-D", std::to_string(seconds + 5), "pong"}, pong_out);
   std::vector<std::string> ping_args = {o.ddsperf, "-i", domain, "-D", std::to_string(seconds),
                                         "ping"};
   if (rate_hz > 0) ping_args.push_back(std::to_string(rate_hz) + "Hz");
   ping_args.insert(ping_args.end(), {"size", std::to_string(size)});
-  Child ping(ping_args, ping_out);
+  rstar::test::ChildProcess ping = spawn(ping_args, ping_out);
   ping.wait();
   pong.stop();
   std::ifstream in(ping_out);
