@@ -226,6 +226,9 @@ class Server::Impl {
   void take_maps();
   /// False when there was nothing to take. Under IntakeLock.
   bool take_requests(Phase phase);
+  /// The DDS thread's take of requests: one batch under IntakeLock, then the replies it deferred
+  /// written. False when there was nothing to take.
+  bool take_and_answer_requests(Phase phase);
   /// The request listener, on Cyclone's receive thread (ServerOptions::intake_listener).
   void on_requests() noexcept;
   /// Writes the replies intake deferred (DDS thread, not under IntakeLock).
@@ -503,21 +506,13 @@ void Server::Impl::run_dds() {
       // Bounded, so that cancels, expiry and the status keep their turn under a flood. With the
       // listener, this takes only what it left (see on_requests).
       requests_left = false;
-      for (int rounds = 0;; ++rounds) {
-        bool took = false;
-        {
-          IntakeLock intake(*this);
-          took = take_requests(phase);
-        }
-        flush_deferred();
-        if (!took) break;
+      for (int rounds = 0; take_and_answer_requests(phase); ++rounds) {
         if (rounds == 31) {
           requests_left = true;
           break;
         }
       }
       take_cancels();
-      flush_deferred();
       const auto now = Clock::now();
       expire_queued(now);
       if (now >= next_status) {
@@ -556,17 +551,11 @@ void Server::Impl::run_dds() {
     // no server rather than one that never answers.
     if (options_.intake_listener) requests_->clear_listener();  // waits for a call in progress
     flush_deferred();
-    for (bool took = true; took;) {
-      {
-        IntakeLock intake(*this);
-        intake_phase_ = Phase::stopping;
-        took = take_requests(Phase::stopping);
-      }
-      flush_deferred();
+    intake_phase_ = Phase::stopping;  // nothing else takes requests now
+    while (take_and_answer_requests(Phase::stopping)) {
     }
     requests_.reset();
     take_cancels();
-    flush_deferred();
     wire::ServerStatusMsg key;
     key.server_id = options_.server_id;
     status_->dispose(key);
@@ -610,6 +599,7 @@ void Server::Impl::take_maps() {
 }
 
 void Server::Impl::on_requests() noexcept {
+  bool wake = true;  // after a failure too: the DDS thread takes what is left
   try {
     // A map published just before the request that names it is held first (it arrived first):
     // the DDS thread, woken by it, may not have taken it yet.
@@ -625,19 +615,18 @@ void Server::Impl::on_requests() noexcept {
         if (!take_requests(intake_phase_.load())) break;
       }
     }
-    if (left || deferred_count() > 0) wake_->trigger();
+    wake = left || deferred_count() > 0;
   } catch (const std::exception& e) {
     spdlog::error("request listener: {}", e.what());
-    try {
-      wake_->trigger();  // the DDS thread takes what is left
-    } catch (...) {
-    }
   } catch (...) {
     spdlog::error("request listener: unknown exception");
-    try {
-      wake_->trigger();
-    } catch (...) {
-    }
+  }
+  if (!wake) return;
+  try {
+    wake_->trigger();
+  } catch (const std::exception& e) {
+    spdlog::error("request listener: waking the DDS thread: {}", e.what());
+  } catch (...) {
   }
 }
 
@@ -654,6 +643,16 @@ void Server::Impl::flush_deferred() {
   }
   for (wire::PlanReplyMsg& reply : replies)
     write_reply(reply);
+}
+
+bool Server::Impl::take_and_answer_requests(Phase phase) {
+  bool took = false;
+  {
+    IntakeLock intake(*this);
+    took = take_requests(phase);
+  }
+  flush_deferred();
+  return took;
 }
 
 bool Server::Impl::take_requests(Phase phase) {
@@ -774,6 +773,7 @@ void Server::Impl::take_cancels() {
     }
     got.clear();
   }
+  flush_deferred();  // the cancelled requests' replies, made under the intake lock
 }
 
 void Server::Impl::handle_cancel(const wire::CancelMsg& msg) {
