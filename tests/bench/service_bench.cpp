@@ -6,7 +6,10 @@
 //     grid, ~0.6 ms, during which both processes' cores go idle) and a short one (to a neighbour
 //     of the start: requests back to back); each against three servers: the waitset intake
 //     (--intake thread, as before the request listener), the listener intake (the default) and
-//     the listener with --idle-spin-us (idle workers poll the queue first);
+//     the listener with --idle-spin-us (idle workers poll the queue first); the overhead as the
+//     client measures it (to the reply's arrival on its receive thread) and as the caller sees
+//     it (to plan() returning: the caller's own wake-up too); the CPU both processes spend per
+//     request;
 //  2. the transport's floor for the same payloads: ddsperf ping / pong between two processes on
 //     the same domain and CYCLONEDDS_URI, back to back (ddsperf's default) and paced at the long
 //     plans' request rate (both sides idle in between, as with a planning server). ddsperf
@@ -14,7 +17,9 @@
 //     arrival, divided by 2); a request and its reply differ in size, so the floor of one request
 //     is that figure for the request's payload plus that for the reply's;
 //  3. throughput with 1 and 2 server workers (map references, several requests in flight)
-//     against the same planning run in-process on 1 and 2 threads.
+//     against the same planning run in-process on 1 and 2 threads, with the CPU the server and
+//     the client spend per request, and from those the share of in-process throughput that
+//     these cores could give at best with the client on them.
 //
 //   rstar_service_bench [--server EXE] [--ddsperf EXE] [--domain D] [--runs R] [--requests N]
 //                       [--throughput-requests M] [--algorithm astar|wastar|rstar]
@@ -78,7 +83,7 @@ struct Options {
   std::int32_t size = 501;  ///< of the throughput workload's grids
   /// --routing: measure reply routing (filter vs. per-client partition) instead.
   bool routing = false;
-  /// The overhead is measured twice: the server's default (no idle spin) and with this spin.
+  /// The overhead is measured with the server's default (no idle spin) and with this spin.
   int idle_spin_us = 300;
 };
 
@@ -105,6 +110,20 @@ fs::path scratch(const std::string& name) {
          ("rstar-service-bench-" + std::to_string(getpid()) + "-" + name);
 }
 
+/// CPU time the threads of process `pid` (0: this one) have used so far, in µs: the sum of
+/// /proc/PID/task/*/schedstat, which counts in ns (utime and stime count only clock ticks).
+double process_cpu_us(pid_t pid = 0) {
+  double ns = 0;
+  const fs::path tasks =
+      pid == 0 ? fs::path("/proc/self/task") : fs::path("/proc/" + std::to_string(pid) + "/task");
+  for (const auto& task : fs::directory_iterator(tasks)) {
+    std::ifstream stat(task.path() / "schedstat");
+    double on_cpu_ns = 0;
+    if (stat >> on_cpu_ns) ns += on_cpu_ns;
+  }
+  return ns / 1000.0;
+}
+
 /// An rstar-server process on its own partition.
 class ServerProcess {
  public:
@@ -116,18 +135,8 @@ class ServerProcess {
                       "warn", "--status-period-ms", "1000", "--idle-spin-us",
                       std::to_string(idle_spin_us), "--intake", intake},
                      log_)) {}
-  /// CPU time the server process's threads have used so far, in ns resolution (the sum of
-  /// /proc/PID/task/*/schedstat; utime and stime count only clock ticks).
-  double cpu_us() const {
-    double ns = 0;
-    const fs::path tasks = "/proc/" + std::to_string(child_.pid()) + "/task";
-    for (const auto& task : fs::directory_iterator(tasks)) {
-      std::ifstream stat(task.path() / "schedstat");
-      double on_cpu_ns = 0;
-      if (stat >> on_cpu_ns) ns += on_cpu_ns;
-    }
-    return ns / 1000.0;
-  }
+  /// CPU time the server process's threads have used so far, in µs.
+  double cpu_us() const { return process_cpu_us(child_.pid()); }
 
  private:
   fs::path log_;
@@ -139,25 +148,38 @@ struct Overhead {
   double p99_us = 0;
   double latency_p50_us = 0;
   double planning_p50_us = 0;
+  double caller_p50_us = 0;  ///< the overhead as the caller sees it: until plan() returns
+  double server_cpu_us = 0;  ///< per request, all the server's threads, planning included
+  double client_cpu_us = 0;  ///< per request, all this process's threads (the client's)
 };
 
-Overhead measure_overhead(Client& client, const Request& request, int count) {
+Overhead measure_overhead(Client& client, const ServerProcess& server, const Request& request,
+                          int count) {
   for (int i = 0; i < 20; ++i) {
     const Result r = client.plan(request, 30s);
     if (!r.ok())
       throw std::runtime_error("warm-up: " + std::string(to_string(r.status)) + ": " + r.message);
   }
-  std::vector<double> overhead, latency, planning;
+  std::vector<double> overhead, latency, planning, caller;
+  const double server_cpu0 = server.cpu_us();
+  const double client_cpu0 = process_cpu_us();
   for (int i = 0; i < count; ++i) {
+    const auto t0 = Clock::now();
     const Result r = client.plan(request, 30s);
+    const auto wall = std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
     if (!r.ok()) throw std::runtime_error(std::string(to_string(r.status)) + ": " + r.message);
     const auto lat = static_cast<double>(r.latency.count());
     const auto plan = static_cast<double>(r.telemetry.time_us);
     overhead.push_back(lat - plan);
     latency.push_back(lat);
     planning.push_back(plan);
+    caller.push_back(wall - plan);
   }
-  return {median(overhead), percentile(overhead, 0.99), median(latency), median(planning)};
+  const double server_cpu = (server.cpu_us() - server_cpu0) / count;
+  const double client_cpu = (process_cpu_us() - client_cpu0) / count;
+  return {median(overhead), percentile(overhead, 0.99), median(latency), median(planning),
+          median(caller),   server_cpu,
+          client_cpu};
 }
 
 struct PingFigures {
@@ -233,6 +255,8 @@ Workload make_workload(const Options& o) {
 struct Throughput {
   double per_second = 0;
   double mean_planning_us = 0;
+  double server_cpu_us = 0;  ///< per request (service only): all the server's threads
+  double client_cpu_us = 0;  ///< per request (service only): all this process's threads
 };
 
 /// Planning only: `threads` workers with an Engine each, warmed on every query first (as the
@@ -266,7 +290,8 @@ Throughput in_process_throughput(const Workload& w, int threads, int total) {
   return {total / seconds, static_cast<double>(planning_us.load()) / total};
 }
 
-Throughput service_throughput(Client& client, const Workload& w, int total, int window) {
+Throughput service_throughput(Client& client, const ServerProcess& server, const Workload& w,
+                              int total, int window) {
   auto request_for = [&](int k) {
     const auto& [t, q] = w.queries[static_cast<std::size_t>(k) % w.queries.size()];
     Request r;
@@ -289,6 +314,8 @@ Throughput service_throughput(Client& client, const Workload& w, int total, int 
   int sent = 0;
   int done = 0;
   std::int64_t planning_us = 0;
+  const double server_cpu0 = server.cpu_us();
+  const double client_cpu0 = process_cpu_us();
   const auto t0 = Clock::now();
   while (done < total) {
     while (sent < total && sent - done < window)
@@ -298,8 +325,9 @@ Throughput service_throughput(Client& client, const Workload& w, int total, int 
     planning_us += r.telemetry.time_us;
     ++done;
   }
-  return {total / std::chrono::duration<double>(Clock::now() - t0).count(),
-          static_cast<double>(planning_us) / total};
+  const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  return {total / seconds, static_cast<double>(planning_us) / total,
+          (server.cpu_us() - server_cpu0) / total, (process_cpu_us() - client_cpu0) / total};
 }
 
 /// The server set-ups the overhead is measured with, one fresh 1-worker server each.
@@ -356,6 +384,17 @@ double floor_for(const Run& r, Kind k) {
   return floor_us(r.ping, kSmallBytes, kSmallBytes);
 }
 
+/// The most of in-process throughput the service can give on `workers` cores that the client
+/// shares: in-process, each request costs its planning time of a core; through the service, the
+/// server's and the client's CPU per request (planning included). With 1 worker the client has the
+/// second core to itself, so the bound is planning / the server's CPU alone.
+double best_share(const Run& r, int workers) {
+  const Throughput& s = r.service.at(workers);
+  const double planning = r.in_process.at(workers).mean_planning_us;
+  const double cost = workers == 1 ? s.server_cpu_us : s.server_cpu_us + s.client_cpu_us;
+  return cost > 0 ? std::min(1.0, planning / cost) : 0.0;
+}
+
 Run run_once(const Options& o, int run_index) {
   Run run;
   const std::string partition =
@@ -399,10 +438,10 @@ Run run_once(const Options& o, int run_index) {
     }
     path_cells = client.plan(inline_long, 30s).path.size();
     auto& row = run.overhead[s];
-    row[kInlineLong] = measure_overhead(client, inline_long, o.requests);
-    row[kByRefLong] = measure_overhead(client, by_ref_long, o.requests);
-    row[kInlineShort] = measure_overhead(client, inline_short, o.requests);
-    row[kByRefShort] = measure_overhead(client, by_ref_short, o.requests);
+    row[kInlineLong] = measure_overhead(client, server, inline_long, o.requests);
+    row[kByRefLong] = measure_overhead(client, server, by_ref_long, o.requests);
+    row[kInlineShort] = measure_overhead(client, server, inline_short, o.requests);
+    row[kByRefShort] = measure_overhead(client, server, by_ref_short, o.requests);
   }
   // The payloads: the grid's values (the request is a little more), the long plan's path, and a
   // small sample (a request by reference is ~200 B, the short plan's reply less).
@@ -426,7 +465,7 @@ Run run_once(const Options& o, int run_index) {
     if (!client.wait_for_server(30s)) throw std::runtime_error("rstar-server did not appear");
     for (std::size_t t = 0; t < w.tasks.size(); ++t)
       client.publish_map("bench-" + std::to_string(t), 1, w.tasks[t].grid);
-    run.service[workers] = service_throughput(client, w, o.throughput_requests, 4 * workers);
+    run.service[workers] = service_throughput(client, server, w, o.throughput_requests, 4 * workers);
   }
   return run;
 }
@@ -474,13 +513,11 @@ Routing measure_routing(const Options& o, int bystanders, bool shared,
   while (client.plan(by_ref, 30s).status == Status::unknown_map)
     std::this_thread::sleep_for(1ms);
   std::this_thread::sleep_for(200ms);  // discovery traffic settles
-  const double cpu0 = server.cpu_us();
   Routing r;
   r.bystanders = bystanders;
   r.shared = shared;
-  r.overhead = measure_overhead(client, by_ref, o.requests);
-  // measure_overhead plans 20 warm-up requests, then o.requests.
-  r.server_cpu_us_per_request = (server.cpu_us() - cpu0) / (o.requests + 20);
+  r.overhead = measure_overhead(client, server, by_ref, o.requests);
+  r.server_cpu_us_per_request = r.overhead.server_cpu_us;
   return r;
 }
 
@@ -591,6 +628,7 @@ int main(int argc, char** argv) {
       o.size = std::stoi(value);
     } else if (arg == "--idle-spin-us") {
       o.idle_spin_us = std::stoi(value);
+
     } else {
       return usage(("unknown option " + arg).c_str());
     }
@@ -642,7 +680,15 @@ int main(int argc, char** argv) {
                                     std::max(floor_for(r, static_cast<Kind>(k)), 1.0);
                            }),
                            1)
-                  << "x\n";
+                  << "x; caller p50 " << std::setw(4)
+                  << fixed(med([&](const Run& r) { return r.overhead[s][k].caller_p50_us; }))
+                  << " us; CPU/request server " << std::setw(4)
+                  << fixed(med([&](const Run& r) { return r.overhead[s][k].server_cpu_us; }))
+                  << " us (planning " << std::setw(3)
+                  << fixed(med([&](const Run& r) { return r.overhead[s][k].planning_p50_us; }))
+                  << "), client " << std::setw(3)
+                  << fixed(med([&](const Run& r) { return r.overhead[s][k].client_cpu_us; }))
+                  << " us\n";
       }
     }
     std::cout << "  ddsperf latency (half its round trip) p50 / p99 us, back to back and paced:";
@@ -683,6 +729,21 @@ int main(int argc, char** argv) {
                        }),
                        2)
               << "x\n";
+    for (const int w : {1, 2}) {
+      std::cout << "  CPU per request, " << w << " worker" << (w > 1 ? "s" : " ")
+                << ": server "
+                << fixed(med([&](const Run& r) { return r.service.at(w).server_cpu_us; }))
+                << " us (planning "
+                << fixed(med([&](const Run& r) { return r.service.at(w).mean_planning_us; }))
+                << ", in-process "
+                << fixed(med([&](const Run& r) { return r.in_process.at(w).mean_planning_us; }))
+                << "), client "
+                << fixed(med([&](const Run& r) { return r.service.at(w).client_cpu_us; }))
+                << " us; best service/in-process these " << w
+                << " core(s) allow with the client on them: "
+                << fixed(med([&](const Run& r) { return best_share(r, w); }) * 100, 1) << " %\n";
+    }
+
   } catch (const std::exception& e) {
     std::cerr << "rstar_service_bench: " << e.what() << '\n';
     return 1;
