@@ -5,8 +5,11 @@
 #include <vector>
 
 #include "cli/run_cli.hpp"
+#include "rstar/client/client.hpp"
 
 int main(int argc, char** argv) {
+  // Inline grids are buffers of hundreds of kB per request: keep them on the heap (client.hpp).
+  (void)rstar::client::tune_allocator_for_large_grids();
   const std::vector<std::string> args(argv + 1, argv + argc);
   return rstar::cli::run_cli(args, std::cout, std::cerr);
 }

@@ -11,6 +11,7 @@ target_link_libraries(rstar_idl_objects PRIVATE CycloneDDS::ddsc)
 add_dependencies(rstar_idl_objects rstar_idl_c_generate)
 
 add_library(rstar_wire
+  src/allocator.cpp
   src/dds.cpp
   src/typed.cpp
   src/messages.cpp

@@ -15,6 +15,7 @@
 #include <utility>
 
 #include "convert.hpp"
+#include "rstar/wire/allocator.hpp"
 #include "rstar/wire/convert.hpp"
 #include "rstar/wire/dds.hpp"
 #include "rstar/wire/endpoints.hpp"
@@ -687,6 +688,10 @@ struct Client::Impl {
 };
 
 // options is copied, not moved: the arguments' evaluation order is unspecified.
+std::string tune_allocator_for_large_grids() {
+  return wire::tune_allocator_for_large_samples();
+}
+
 Client::Client(ClientOptions options)
     : Client(Participant(options.domain, options.security_dir), options) {}
 

@@ -15,6 +15,8 @@
 #include <thread>
 #include <vector>
 
+#include "rstar/wire/allocator.hpp"
+
 namespace rstar::server {
 namespace {
 
@@ -173,6 +175,7 @@ int run_server(std::span<const std::string> args, std::ostream& out, std::ostrea
 
   try {
     configure_logging(cl->log_level);
+    spdlog::info("{}", wire::tune_allocator_for_large_samples());
     Server server(cl->options);
     server.start();
 

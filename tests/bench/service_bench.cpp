@@ -23,7 +23,8 @@
 //
 //   rstar_service_bench [--server EXE] [--ddsperf EXE] [--domain D] [--runs R] [--requests N]
 //                       [--throughput-requests M] [--algorithm astar|wastar|rstar]
-//                       [--costs S,D|octile] [--size N] [--idle-spin-us U] [--routing]
+//                       [--costs S,D|octile] [--size N] [--idle-spin-us U] [--default-malloc]
+//                       [--routing]
 //  --routing: instead, the cost of rstar's reply routing (every client of the partition receives
 //  every reply and its reader's client-id filter drops the others') against a reply reaching only
 //  the client that asked, with 0, 8 and 32 idle clients.
@@ -85,6 +86,9 @@ struct Options {
   bool routing = false;
   /// The overhead is measured with the server's default (no idle spin) and with this spin.
   int idle_spin_us = 300;
+  /// --default-malloc: glibc's allocator as it comes, in the bench, the servers and ddsperf
+  /// (by default all three keep large blocks on the heap: rstar::client::tune_allocator_...).
+  bool default_malloc = false;
 };
 
 double percentile(std::vector<double> v, double p) {
@@ -97,10 +101,19 @@ double median(const std::vector<double>& v) {
   return percentile(v, 0.5);
 }
 
+/// glibc tunables with the thresholds of rstar::wire::tune_allocator_for_large_samples, for
+/// ddsperf.
+constexpr const char* kTunedMalloc =
+    "glibc.malloc.mmap_threshold=33554432:glibc.malloc.trim_threshold=67108864";
+
 /// A child process, its stdout and stderr to `output`, sent SIGTERM and reaped when it goes away.
-rstar::test::ChildProcess spawn(const std::vector<std::string>& args, const fs::path& output) {
-  rstar::test::ChildProcess child(
-      {.argv = args, .stdout_to = output, .stderr_to = output, .destroy_signal = SIGTERM});
+rstar::test::ChildProcess spawn(const std::vector<std::string>& args, const fs::path& output,
+                                const std::vector<std::string>& env = {}) {
+  rstar::test::ChildProcess child({.argv = args,
+                                   .env = env,
+                                   .stdout_to = output,
+                                   .stderr_to = output,
+                                   .destroy_signal = SIGTERM});
   if (!child.started()) throw std::runtime_error(child.error());
   return child;
 }
@@ -177,7 +190,8 @@ Overhead measure_overhead(Client& client, const ServerProcess& server, const Req
   }
   const double server_cpu = (server.cpu_us() - server_cpu0) / count;
   const double client_cpu = (process_cpu_us() - client_cpu0) / count;
-  return {median(overhead), percentile(overhead, 0.99), median(latency), median(planning),
+  return {median(overhead), percentile(overhead, 0.99),
+          median(latency),  median(planning),
           median(caller),   server_cpu,
           client_cpu};
 }
@@ -195,13 +209,17 @@ PingFigures ddsperf_latency(const Options& o, std::size_t size, int seconds, int
   const std::string domain = std::to_string(o.domain);
   const fs::path pong_out = scratch("pong.out");
   const fs::path ping_out = scratch("ping.out");
+  // ddsperf with the allocator thresholds rstar's processes set for themselves (allocator.hpp).
+  const std::vector<std::string> env =
+      o.default_malloc ? std::vector<std::string>{}
+                       : std::vector<std::string>{std::string("GLIBC_TUNABLES=") + kTunedMalloc};
   rstar::test::ChildProcess pong =
-      spawn({o.ddsperf, "-i", domain, "-D", std::to_string(seconds + 5), "pong"}, pong_out);
+      spawn({o.ddsperf, "-i", domain, "-D", std::to_string(seconds + 5), "pong"}, pong_out, env);
   std::vector<std::string> ping_args = {o.ddsperf, "-i", domain, "-D", std::to_string(seconds),
                                         "ping"};
   if (rate_hz > 0) ping_args.push_back(std::to_string(rate_hz) + "Hz");
   ping_args.insert(ping_args.end(), {"size", std::to_string(size)});
-  rstar::test::ChildProcess ping = spawn(ping_args, ping_out);
+  rstar::test::ChildProcess ping = spawn(ping_args, ping_out, env);
   ping.wait();
   pong.stop();
   std::ifstream in(ping_out);
@@ -465,7 +483,8 @@ Run run_once(const Options& o, int run_index) {
     if (!client.wait_for_server(30s)) throw std::runtime_error("rstar-server did not appear");
     for (std::size_t t = 0; t < w.tasks.size(); ++t)
       client.publish_map("bench-" + std::to_string(t), 1, w.tasks[t].grid);
-    run.service[workers] = service_throughput(client, server, w, o.throughput_requests, 4 * workers);
+    run.service[workers] =
+        service_throughput(client, server, w, o.throughput_requests, 4 * workers);
   }
   return run;
 }
@@ -592,7 +611,7 @@ int usage(const char* problem) {
       << "rstar_service_bench: " << problem
       << "\nusage: rstar_service_bench [--server EXE] [--ddsperf EXE] [--domain D] [--runs R] "
          "[--requests N] [--throughput-requests M] [--algorithm astar|wastar|rstar] [--costs "
-         "S,D|octile] [--size N] [--idle-spin-us U] [--routing]\n";
+         "S,D|octile] [--size N] [--idle-spin-us U] [--default-malloc] [--routing]\n";
   return 2;
 }
 
@@ -604,6 +623,10 @@ int main(int argc, char** argv) {
     const std::string arg = argv[i];
     if (arg == "--routing") {
       o.routing = true;
+      continue;
+    }
+    if (arg == "--default-malloc") {
+      o.default_malloc = true;
       continue;
     }
     if (i + 1 >= argc) return usage(("missing value after " + arg).c_str());
@@ -635,6 +658,13 @@ int main(int argc, char** argv) {
   }
   if (std::getenv("CYCLONEDDS_URI") == nullptr) {
     setenv("CYCLONEDDS_URI", "file://" RSTAR_LOOPBACK_CONFIG, 1);
+  }
+  // As rstar-client and rstar-server do (client.hpp), and ddsperf is run with the same
+  // thresholds; --default-malloc leaves glibc's defaults everywhere.
+  if (o.default_malloc) {
+    setenv("RSTAR_MALLOC_TUNING", "off", 1);
+  } else {
+    (void)rstar::client::tune_allocator_for_large_grids();
   }
   std::cout << "rstar_service_bench: domain " << o.domain << ", CYCLONEDDS_URI "
             << std::getenv("CYCLONEDDS_URI") << ", " << o.runs << " runs, " << o.requests
@@ -730,8 +760,7 @@ int main(int argc, char** argv) {
                        2)
               << "x\n";
     for (const int w : {1, 2}) {
-      std::cout << "  CPU per request, " << w << " worker" << (w > 1 ? "s" : " ")
-                << ": server "
+      std::cout << "  CPU per request, " << w << " worker" << (w > 1 ? "s" : " ") << ": server "
                 << fixed(med([&](const Run& r) { return r.service.at(w).server_cpu_us; }))
                 << " us (planning "
                 << fixed(med([&](const Run& r) { return r.service.at(w).mean_planning_us; }))

@@ -14,3 +14,6 @@ target_link_libraries(wire_echo_peer PRIVATE rstar_build_flags rstar::wire)
 add_dependencies(wire_endpoints_test wire_echo_peer)
 target_compile_definitions(wire_endpoints_test PRIVATE
   RSTAR_WIRE_ECHO_PEER="$<TARGET_FILE:wire_echo_peer>")
+
+# Not on DDS: the allocator set-up the server and client programs make for inline grids.
+rstar_add_test(wire_allocator_test test_allocator.cpp LIBS rstar::wire)

@@ -16,6 +16,16 @@
 
 namespace rstar::client {
 
+/// For a program that sends or receives grids inline: sets glibc's malloc up, process-wide, to
+/// serve blocks of up to 32 MiB from its heaps and keep what is freed, so that the buffers of
+/// each inline grid (hundreds of kB, several times per request) reuse memory already mapped
+/// instead of being mapped, faulted in and unmapped per request. Call once at the start of
+/// main, before other threads; rstar-client and rstar-server do (what it gains: README "The
+/// service"). The price: freed memory stays with the process, up to its peak use. Does nothing with
+/// RSTAR_MALLOC_TUNING=off or when GLIBC_TUNABLES sets glibc.malloc.mmap_threshold or
+/// trim_threshold. Returns what it did.
+std::string tune_allocator_for_large_grids();
+
 /// The domain that CYCLONEDDS_URI configures (domain 0 unless it says otherwise).
 inline constexpr std::uint32_t kConfigDomain = 0xFFFF'FFFFu;
 

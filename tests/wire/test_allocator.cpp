@@ -1,0 +1,65 @@
+// rstar::wire::tune_allocator_for_large_samples: after it, a grid-sized block comes from glibc's
+// heap instead of a fresh mapping; the user's opt-outs leave the allocator alone.
+
+#include <gtest/gtest.h>
+#include <malloc.h>
+
+#include <cstdlib>
+#include <cstring>
+#include <string>
+
+#include "rstar/wire/allocator.hpp"
+
+namespace {
+
+/// Blocks glibc serves with mmap right now (each large malloc without the tuning is one).
+std::size_t mapped_blocks() {
+  return mallinfo2().hblks;
+}
+
+/// Allocates and touches `bytes`; returns how many mapped blocks that added while it was held.
+std::size_t mappings_for_a_block_of(std::size_t bytes) {
+  const std::size_t before = mapped_blocks();
+  void* volatile block = std::malloc(bytes);  // volatile: the pair is not optimised away
+  if (block == nullptr) return 0;
+  std::memset(block, 1, bytes);
+  const std::size_t during = mapped_blocks();
+  std::free(block);
+  return during - before;
+}
+
+TEST(Allocator, AGridSizedBlockComesFromTheHeapAfterTuningAndTheOptOutsAreHonoured) {
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+  GTEST_SKIP() << "the sanitizer's allocator replaces glibc's malloc, which this test is about";
+#else
+  // glibc maps a block above its mmap threshold (128 KiB at first) and, when such a block is
+  // freed, raises the threshold to its size: so each check below uses a block larger than any
+  // freed before, and none may exceed 32 MiB (the tuned threshold).
+  constexpr std::size_t kMiB = 1u << 20;
+  ASSERT_EQ(mappings_for_a_block_of(16 * kMiB), 1u) << "glibc's defaults map such a block";
+
+  setenv("RSTAR_MALLOC_TUNING", "off", 1);
+  EXPECT_NE(rstar::wire::tune_allocator_for_large_samples().find("RSTAR_MALLOC_TUNING=off"),
+            std::string::npos);
+  unsetenv("RSTAR_MALLOC_TUNING");
+  EXPECT_EQ(mappings_for_a_block_of(17 * kMiB), 1u) << "opted out: still mapped";
+
+  const char* tunables = std::getenv("GLIBC_TUNABLES");
+  const std::string saved = tunables ? tunables : "";
+  setenv("GLIBC_TUNABLES", "glibc.malloc.trim_threshold=1048576", 1);
+  EXPECT_NE(rstar::wire::tune_allocator_for_large_samples().find("GLIBC_TUNABLES"),
+            std::string::npos);
+  if (tunables) {
+    setenv("GLIBC_TUNABLES", saved.c_str(), 1);
+  } else {
+    unsetenv("GLIBC_TUNABLES");
+  }
+  EXPECT_EQ(mappings_for_a_block_of(18 * kMiB), 1u) << "the user's tunables win: still mapped";
+
+  EXPECT_NE(rstar::wire::tune_allocator_for_large_samples().find("32 MiB"), std::string::npos);
+  EXPECT_EQ(mappings_for_a_block_of(20 * kMiB), 0u) << "tuned: from the heap, the first time";
+  EXPECT_EQ(mappings_for_a_block_of(30 * kMiB), 0u) << "and a larger one, below 32 MiB";
+#endif
+}
+
+}  // namespace
