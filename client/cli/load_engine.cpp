@@ -376,8 +376,12 @@ void prepare_grids(client::Client& service, Workload& workload, bool map_ref,
     service.publish_map(g.id, version, g.grid);
     g.source = client::MapRef{g.id, version};
   }
-  // The map and the requests travel on different topics: probe each map until a server has it.
+  // The map and the requests travel on different topics, which DDS does not order: wait until
+  // every matched server has acknowledged the maps, then probe each (a server may refuse one,
+  // too large for it, say, and the probe's answer says so; one that has not acknowledged within
+  // `wait` is probed until its deadline).
   const auto deadline = Clock::now() + wait;
+  (void)service.wait_for_maps(wait);
   for (std::uint32_t gi = 0; gi < workload.grids.size(); ++gi) {
     const auto it = std::find_if(workload.problems.begin(), workload.problems.end(),
                                  [&](const LoadProblem& p) { return p.grid == gi; });

@@ -749,6 +749,10 @@ void Client::withdraw_map(const std::string& id) {
   impl_->maps.unregister(key);
 }
 
+bool Client::wait_for_maps(std::chrono::milliseconds timeout) {
+  return impl_->maps.wait_for_acks(timeout);
+}
+
 bool Client::wait_for_server(std::chrono::milliseconds timeout) {
   const auto deadline = Clock::now() + timeout;
   if (!impl_->requests->wait_for_readers(1, timeout)) return false;

@@ -173,6 +173,11 @@ bool WriterOf<Msg>::wait_for_readers(std::uint32_t count, std::chrono::nanosecon
   return impl_->writer.wait_for_readers(count, timeout);
 }
 
+template <class Msg>
+bool WriterOf<Msg>::wait_for_acks(std::chrono::nanoseconds timeout) const {
+  return impl_->writer.wait_for_acks(timeout);
+}
+
 // ---- ReaderOf
 // ------------------------------------------------------------------------------------
 

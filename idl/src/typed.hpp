@@ -116,6 +116,15 @@ class Writer : public Entity {
   bool wait_for_readers(std::uint32_t count, std::chrono::nanoseconds timeout) const {
     return wait_for_matched(handle(), DDS_PUBLICATION_MATCHED_STATUS, count, timeout);
   }
+  /// Reliable writers: waits until every reader matched now has acknowledged everything written
+  /// so far; false on timeout.
+  bool wait_for_acks(std::chrono::nanoseconds timeout) const {
+    const dds_return_t rc =
+        dds_wait_for_acks(handle(), static_cast<dds_duration_t>(timeout.count()));
+    if (rc == DDS_RETCODE_TIMEOUT) return false;
+    check(rc, "dds_wait_for_acks");
+    return true;
+  }
 };
 
 /// Samples lent by a reader, returned to it when this goes away (so it must not outlive the

@@ -1,10 +1,12 @@
 // Scale-out over DDS with real rstar-server processes on loopback: each request planned once
 // across two or three servers, the common partition with one server, duplicates, kill -9 of a
 // server during a load run (failover, every request accounted for, a restarted server rejoins),
-// and a killed client leaving nothing behind. Domains 228 and 176..179 (232, also assigned, is
+// a killed client leaving nothing behind, and wait_for_maps waiting for every server. Domains 228
+// and 176..179 (232, also assigned, is
 // unusable with the loopback configuration: its ports pass 65535 from participant index 63).
 
 #include <gtest/gtest.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -220,6 +222,40 @@ TEST(Scale, WithOneServerAClientThatChoosesNoneStillPlans) {
   Client eager(options_for(177, partition));
   ASSERT_TRUE(eager.wait_for_server(kWait));
   EXPECT_EQ(eager.plan(testbed_request(t), kWait).status, Status::ok);
+}
+
+TEST(Scale, WaitForMapsReturnsOnlyOnceEveryServerHoldsThePublishedMaps) {
+  const std::string partition = unique_partition();
+  const std::string a = server_id("maps-a"), b = server_id("maps-b");
+  const auto server_a = start_server(228, partition, a);
+  const auto server_b = start_server(228, partition, b);
+  Client client(options_for(228, partition));
+  ASSERT_TRUE(client.wait_for_server(kWait));
+  ASSERT_EQ(await_servers(client, 2).size(), 2u);
+  ASSERT_TRUE(each_serves(client, {a, b}));
+  ASSERT_TRUE(client.wait_for_maps(kWait)) << "nothing published yet: nothing to wait for";
+
+  // b stopped (SIGSTOP: its DDS lease runs on, so it stays matched) cannot acknowledge.
+  ASSERT_EQ(::kill(server_b->pid(), SIGSTOP), 0);
+  const core::TestbedTask t = task(201);
+  constexpr int kMaps = 6;
+  for (int m = 0; m < kMaps; ++m)
+    client.publish_map("wait-" + std::to_string(m), 1, t.grid);
+  EXPECT_FALSE(client.wait_for_maps(400ms)) << "b has not received them";
+  ASSERT_EQ(::kill(server_b->pid(), SIGCONT), 0);
+  ASSERT_TRUE(client.wait_for_maps(kWait));
+
+  // Every request right after plans on its map, on either server: none ends unknown_map.
+  std::map<std::string, int> answered_by;
+  for (int i = 0; i < 4 * kMaps; ++i) {
+    Request r = testbed_request(t);
+    r.grid = MapRef{"wait-" + std::to_string(i % kMaps), 1};
+    const Result result = client.plan(r, kWait);
+    EXPECT_EQ(result.status, Status::ok) << result.message;
+    ++answered_by[result.server_id];
+  }
+  EXPECT_GT(answered_by[a], 0);
+  EXPECT_GT(answered_by[b], 0);
 }
 
 /// A load run through cli::run_load, each sample kept.

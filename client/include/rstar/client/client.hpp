@@ -126,6 +126,13 @@ class Client {
   void publish_map(const std::string& id, std::uint32_t version, const OccupancyGrid& grid);
   /// The map goes away on the servers (requests naming it get unknown_map).
   void withdraw_map(const std::string& id);
+  /// Waits until every server matched now has received every map this client has published (DDS
+  /// acknowledged them): a request sent after it returns true finds those maps there. A map and
+  /// a request travel on different topics, which DDS does not order, so without this a request
+  /// sent right after publish_map may reach a server first and end unknown_map. False when some
+  /// server has not within the timeout (one that stopped, or died before its lease ran out,
+  /// never does). True at once when no server is matched: call wait_for_server first.
+  bool wait_for_maps(std::chrono::milliseconds timeout);
 
   /// Waits until a server is matched both ways (it can take our requests, we can take its
   /// replies); false when none is within the timeout. With choose_server, it then gives every

@@ -112,6 +112,9 @@ class WriterOf {
   std::uint32_t matched() const;
   /// Waits until at least `count` readers match; false on timeout.
   bool wait_for_readers(std::uint32_t count, std::chrono::nanoseconds timeout) const;
+  /// Waits until every reader matched now has acknowledged every message written so far (all
+  /// topics are reliable); false on timeout. Throws dds::Error when DDS fails otherwise.
+  bool wait_for_acks(std::chrono::nanoseconds timeout) const;
 
  private:
   struct Impl;
