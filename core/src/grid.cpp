@@ -5,7 +5,7 @@
 
 namespace rstar::core {
 
-Grid::Grid(std::int32_t width, std::int32_t height) : width_(width), height_(height) {
+Grid::Grid(std::int32_t width, std::int32_t height, AllBlocked) : width_(width), height_(height) {
   if (width < 1 || height < 1 || width > kMaxSide || height > kMaxSide) {
     throw std::invalid_argument("grid size " + std::to_string(width) + "x" +
                                 std::to_string(height) + " is outside 1.." +
@@ -13,6 +13,23 @@ Grid::Grid(std::int32_t width, std::int32_t height) : width_(width), height_(hei
   }
   cells_.assign(static_cast<std::size_t>(width + 2) * static_cast<std::size_t>(height + 2),
                 kBlocked);
+}
+
+std::uint32_t Grid::normalise_row(std::int32_t y) {
+  std::uint8_t* __restrict row = cells_.data() + raw_index({0, y});
+  // Branch-free with a 32-bit count, so that the compiler vectorises it (the row is in L1: its
+  // fill just wrote it).
+  const std::int32_t width = width_;
+  std::uint32_t blocked = 0;
+  for (std::int32_t x = 0; x < width; ++x) {
+    const std::uint8_t v = row[x] != 0 ? kBlocked : kFree;
+    row[x] = v;
+    blocked += v;
+  }
+  return blocked;
+}
+
+Grid::Grid(std::int32_t width, std::int32_t height) : Grid(width, height, AllBlocked{}) {
   for (std::int32_t y = 0; y < height; ++y) {
     const std::size_t row = raw_index({0, y});
     std::fill_n(cells_.begin() + static_cast<std::ptrdiff_t>(row), width, kFree);

@@ -311,21 +311,23 @@ Grid grid_from_occupancy(std::span<const std::int8_t> values, std::int32_t width
                                 std::to_string(height) + " needs " + std::to_string(expected) +
                                 " values, got " + std::to_string(values.size()));
   }
-  // Two branch-free passes per row (the compiler vectorises both): a grid of millions of cells
-  // arrives with every request that sends one inline.
-  Grid grid(width, height);
+  // Branch-free per row (the compiler vectorises it), each cell written once: a grid of
+  // millions of cells arrives with every request that sends one inline.
   const auto w = static_cast<std::size_t>(width);
   const std::int8_t threshold = options.occupied_threshold;
   const std::uint8_t unknown = options.unknown_is_blocked ? 1 : 0;
-  std::vector<std::uint8_t> row(w);
-  for (std::int32_t y = 0; y < height; ++y) {
-    const std::int8_t* in = values.data() + static_cast<std::size_t>(y) * w;
+  // By value, and through restrict pointers: the rows are unsigned char, which may alias
+  // anything, and the compiler would otherwise reload every capture after every store.
+  const std::int8_t* const data = values.data();
+  auto fill = [data, w, threshold, unknown](std::int32_t y, std::span<std::uint8_t> row) {
+    const std::int8_t* __restrict in = data + static_cast<std::size_t>(y) * w;
+    std::uint8_t* __restrict out = row.data();
     std::uint8_t out_of_range = 0;
     for (std::size_t x = 0; x < w; ++x) {
       const std::int8_t v = in[x];
       out_of_range |= static_cast<std::uint8_t>((v < -1) | (v > 100));
       // -1 (unknown) follows its own rule, whatever the threshold.
-      row[x] = static_cast<std::uint8_t>(((v >= threshold) & (v >= 0)) | ((v < 0) & unknown));
+      out[x] = static_cast<std::uint8_t>(((v >= threshold) & (v >= 0)) | ((v < 0) & unknown));
     }
     if (out_of_range != 0) {
       for (std::size_t x = 0; x < w; ++x) {
@@ -336,8 +338,8 @@ Grid grid_from_occupancy(std::span<const std::int8_t> values, std::int32_t width
         }
       }
     }
-    grid.assign_row(y, row);
-  }
+  };
+  Grid grid = Grid::from_rows(width, height, fill);
   return grid;
 }
 

@@ -79,6 +79,37 @@ TEST(Grid, AssignRowAgreesWithSetBlockedCellByCell) {
   EXPECT_THROW(bulk.assign_row(0, row), std::out_of_range);
 }
 
+TEST(Grid, FromRowsAgreesWithSetBlockedCellByCell) {
+  Rng rng(43);
+  Grid single(37, 9);
+  std::vector<std::int32_t> rows_seen;
+  const Grid bulk = Grid::from_rows(37, 9, [&](std::int32_t y, std::span<std::uint8_t> row) {
+    rows_seen.push_back(y);
+    ASSERT_EQ(row.size(), 37u);
+    for (int x = 0; x < 37; ++x) {
+      // Any nonzero value blocks, not only kBlocked.
+      row[static_cast<std::size_t>(x)] =
+          static_cast<std::uint8_t>(rng.below(3) == 0 ? 1 + rng.below(255) : 0);
+      single.set_blocked({x, y}, row[static_cast<std::size_t>(x)] != 0);
+    }
+  });
+  EXPECT_EQ(rows_seen, (std::vector<std::int32_t>{0, 1, 2, 3, 4, 5, 6, 7, 8}));
+  EXPECT_EQ(bulk, single);
+  EXPECT_EQ(bulk.blocked_count(), single.blocked_count());
+  EXPECT_GT(bulk.blocked_count(), 0u);
+  // The border is blocked, on every side.
+  for (int y = -1; y <= 9; ++y) {
+    EXPECT_EQ(bulk.padded_data()[bulk.raw_index({-1, y})], Grid::kBlocked);
+    EXPECT_EQ(bulk.padded_data()[bulk.raw_index({37, y})], Grid::kBlocked);
+  }
+  for (int x = -1; x <= 37; ++x) {
+    EXPECT_EQ(bulk.padded_data()[bulk.raw_index({x, -1})], Grid::kBlocked);
+    EXPECT_EQ(bulk.padded_data()[bulk.raw_index({x, 9})], Grid::kBlocked);
+  }
+  EXPECT_THROW(Grid::from_rows(0, 3, [](std::int32_t, std::span<std::uint8_t>) {}),
+               std::invalid_argument);
+}
+
 TEST(Grid, RejectsBadSizes) {
   EXPECT_THROW(Grid(0, 5), std::invalid_argument);
   EXPECT_THROW(Grid(5, -1), std::invalid_argument);

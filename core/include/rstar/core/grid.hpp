@@ -46,6 +46,14 @@ class Grid {
   /// whose size is not width().
   void assign_row(std::int32_t y, std::span<const std::uint8_t> blocked);
 
+  /// A width × height grid whose rows `fill(y, row)` writes, y = 0..height-1 in order: `row`
+  /// holds width() cells, each to be set to kFree or kBlocked (any nonzero value counts as
+  /// blocked). Each cell is written once: the bulk form of assign_row for a grid that arrives
+  /// whole (an inline occupancy grid, with every request). Throws as Grid(width, height) does,
+  /// and what `fill` throws.
+  template <class Fill>
+  static Grid from_rows(std::int32_t width, std::int32_t height, Fill&& fill);
+
   std::size_t blocked_count() const { return blocked_; }
   double blocked_fraction() const;
 
@@ -68,10 +76,30 @@ class Grid {
   friend bool operator==(const Grid&, const Grid&) = default;
 
  private:
+  struct AllBlocked {};
+  /// Every padded cell kBlocked (blocked_ is not counted): from_rows then writes the rows.
+  Grid(std::int32_t width, std::int32_t height, AllBlocked);
+  /// Makes every cell of row y kFree or kBlocked and returns how many are blocked.
+  std::uint32_t normalise_row(std::int32_t y);
+
   std::int32_t width_ = 0;
   std::int32_t height_ = 0;
   std::size_t blocked_ = 0;
   std::vector<std::uint8_t> cells_;
 };
+
+template <class Fill>
+Grid Grid::from_rows(std::int32_t width, std::int32_t height, Fill&& fill) {
+  Grid grid(width, height, AllBlocked{});
+  std::size_t blocked = 0;
+  for (std::int32_t y = 0; y < height; ++y) {
+    const std::span<std::uint8_t> row(grid.cells_.data() + grid.raw_index({0, y}),
+                                      static_cast<std::size_t>(width));
+    fill(y, row);
+    blocked += grid.normalise_row(y);
+  }
+  grid.blocked_ = blocked;
+  return grid;
+}
 
 }  // namespace rstar::core
