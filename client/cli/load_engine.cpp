@@ -377,11 +377,11 @@ void prepare_grids(client::Client& service, Workload& workload, bool map_ref,
     g.source = client::MapRef{g.id, version};
   }
   // The map and the requests travel on different topics, which DDS does not order: wait until
-  // every matched server has acknowledged the maps, then probe each (a server may refuse one,
-  // too large for it, say, and the probe's answer says so; one that has not acknowledged within
-  // `wait` is probed until its deadline).
+  // every matched server has received the maps (half the budget at most: one that stopped never
+  // acknowledges), then probe each with the time left (a server may refuse a map, too large for
+  // it, say, and the probe's answer says so).
   const auto deadline = Clock::now() + wait;
-  (void)service.wait_for_maps(wait);
+  (void)service.wait_for_maps(wait / 2);
   for (std::uint32_t gi = 0; gi < workload.grids.size(); ++gi) {
     const auto it = std::find_if(workload.problems.begin(), workload.problems.end(),
                                  [&](const LoadProblem& p) { return p.grid == gi; });

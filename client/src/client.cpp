@@ -687,11 +687,11 @@ struct Client::Impl {
   std::thread dispatcher;
 };
 
-// options is copied, not moved: the arguments' evaluation order is unspecified.
 std::string tune_allocator_for_large_grids() {
   return wire::tune_allocator_for_large_samples();
 }
 
+// options is copied, not moved: the arguments' evaluation order is unspecified.
 Client::Client(ClientOptions options)
     : Client(Participant(options.domain, options.security_dir), options) {}
 

@@ -5,8 +5,10 @@
 #include <dds/dds.h>
 #include <dds/ddsc/dds_loan_api.h>
 
+#include <algorithm>
 #include <chrono>
 #include <concepts>
+#include <cstdint>
 #include <cstring>
 #include <string>
 #include <utility>
@@ -119,8 +121,8 @@ class Writer : public Entity {
   /// Reliable writers: waits until every reader matched now has acknowledged everything written
   /// so far; false on timeout.
   bool wait_for_acks(std::chrono::nanoseconds timeout) const {
-    const dds_return_t rc =
-        dds_wait_for_acks(handle(), static_cast<dds_duration_t>(timeout.count()));
+    const auto ns = std::max<std::int64_t>(0, timeout.count());  // Cyclone refuses a negative one
+    const dds_return_t rc = dds_wait_for_acks(handle(), static_cast<dds_duration_t>(ns));
     if (rc == DDS_RETCODE_TIMEOUT) return false;
     check(rc, "dds_wait_for_acks");
     return true;

@@ -32,6 +32,7 @@
 // CYCLONEDDS_URI is used as set; when unset, the loopback configuration of the source tree.
 
 #include <signal.h>
+#include <time.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -61,6 +62,7 @@
 #include "rstar/client/client.hpp"
 #include "rstar/core/planner.hpp"
 #include "rstar/core/testbed.hpp"
+#include "rstar/wire/allocator.hpp"
 
 namespace {
 
@@ -101,10 +103,14 @@ double median(const std::vector<double>& v) {
   return percentile(v, 0.5);
 }
 
-/// glibc tunables with the thresholds of rstar::wire::tune_allocator_for_large_samples, for
-/// ddsperf.
-constexpr const char* kTunedMalloc =
-    "glibc.malloc.mmap_threshold=33554432:glibc.malloc.trim_threshold=67108864";
+/// For ddsperf, glibc tunables with the thresholds rstar's processes set for themselves
+/// (rstar::wire::tune_allocator_for_large_samples); none when the user set GLIBC_TUNABLES.
+std::vector<std::string> tuned_malloc_env() {
+  if (std::getenv("GLIBC_TUNABLES") != nullptr) return {};
+  return {"GLIBC_TUNABLES=glibc.malloc.mmap_threshold=" +
+          std::to_string(rstar::wire::kTunedMmapThreshold) +
+          ":glibc.malloc.trim_threshold=" + std::to_string(rstar::wire::kTunedTrimThreshold)};
+}
 
 /// A child process, its stdout and stderr to `output`, sent SIGTERM and reaped when it goes away.
 rstar::test::ChildProcess spawn(const std::vector<std::string>& args, const fs::path& output,
@@ -123,18 +129,24 @@ fs::path scratch(const std::string& name) {
          ("rstar-service-bench-" + std::to_string(getpid()) + "-" + name);
 }
 
-/// CPU time the threads of process `pid` (0: this one) have used so far, in µs: the sum of
+/// CPU time process `pid`'s threads have used so far, in µs: the sum of
 /// /proc/PID/task/*/schedstat, which counts in ns (utime and stime count only clock ticks).
-double process_cpu_us(pid_t pid = 0) {
+/// Threads that have ended are not in it: for the servers, whose threads live as long as they.
+double process_cpu_us(pid_t pid) {
   double ns = 0;
-  const fs::path tasks =
-      pid == 0 ? fs::path("/proc/self/task") : fs::path("/proc/" + std::to_string(pid) + "/task");
-  for (const auto& task : fs::directory_iterator(tasks)) {
+  for (const auto& task : fs::directory_iterator("/proc/" + std::to_string(pid) + "/task")) {
     std::ifstream stat(task.path() / "schedstat");
     double on_cpu_ns = 0;
     if (stat >> on_cpu_ns) ns += on_cpu_ns;
   }
   return ns / 1000.0;
+}
+
+/// CPU time this process has used so far, ended threads included, in µs.
+double own_cpu_us() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) * 1e6 + static_cast<double>(t.tv_nsec) / 1e3;
 }
 
 /// An rstar-server process on its own partition.
@@ -175,7 +187,7 @@ Overhead measure_overhead(Client& client, const ServerProcess& server, const Req
   }
   std::vector<double> overhead, latency, planning, caller;
   const double server_cpu0 = server.cpu_us();
-  const double client_cpu0 = process_cpu_us();
+  const double client_cpu0 = own_cpu_us();
   for (int i = 0; i < count; ++i) {
     const auto t0 = Clock::now();
     const Result r = client.plan(request, 30s);
@@ -189,7 +201,7 @@ Overhead measure_overhead(Client& client, const ServerProcess& server, const Req
     caller.push_back(wall - plan);
   }
   const double server_cpu = (server.cpu_us() - server_cpu0) / count;
-  const double client_cpu = (process_cpu_us() - client_cpu0) / count;
+  const double client_cpu = (own_cpu_us() - client_cpu0) / count;
   return {median(overhead), percentile(overhead, 0.99),
           median(latency),  median(planning),
           median(caller),   server_cpu,
@@ -211,8 +223,7 @@ PingFigures ddsperf_latency(const Options& o, std::size_t size, int seconds, int
   const fs::path ping_out = scratch("ping.out");
   // ddsperf with the allocator thresholds rstar's processes set for themselves (allocator.hpp).
   const std::vector<std::string> env =
-      o.default_malloc ? std::vector<std::string>{}
-                       : std::vector<std::string>{std::string("GLIBC_TUNABLES=") + kTunedMalloc};
+      o.default_malloc ? std::vector<std::string>{} : tuned_malloc_env();
   rstar::test::ChildProcess pong =
       spawn({o.ddsperf, "-i", domain, "-D", std::to_string(seconds + 5), "pong"}, pong_out, env);
   std::vector<std::string> ping_args = {o.ddsperf, "-i", domain, "-D", std::to_string(seconds),
@@ -333,7 +344,7 @@ Throughput service_throughput(Client& client, const ServerProcess& server, const
   int done = 0;
   std::int64_t planning_us = 0;
   const double server_cpu0 = server.cpu_us();
-  const double client_cpu0 = process_cpu_us();
+  const double client_cpu0 = own_cpu_us();
   const auto t0 = Clock::now();
   while (done < total) {
     while (sent < total && sent - done < window)
@@ -345,7 +356,7 @@ Throughput service_throughput(Client& client, const ServerProcess& server, const
   }
   const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   return {total / seconds, static_cast<double>(planning_us) / total,
-          (server.cpu_us() - server_cpu0) / total, (process_cpu_us() - client_cpu0) / total};
+          (server.cpu_us() - server_cpu0) / total, (own_cpu_us() - client_cpu0) / total};
 }
 
 /// The server set-ups the overhead is measured with, one fresh 1-worker server each.
@@ -402,15 +413,18 @@ double floor_for(const Run& r, Kind k) {
   return floor_us(r.ping, kSmallBytes, kSmallBytes);
 }
 
-/// The most of in-process throughput the service can give on `workers` cores that the client
-/// shares: in-process, each request costs its planning time of a core; through the service, the
-/// server's and the client's CPU per request (planning included). With 1 worker the client has the
-/// second core to itself, so the bound is planning / the server's CPU alone.
+/// An estimate of the most of in-process throughput the service can give with `workers`
+/// workers when the client runs on the same cores: in-process, `workers` cores each plan one
+/// request per planning time; through the service, the machine's cores spend the server's and
+/// the client's CPU per request (planning included). Not a bound: CPU time does not show what
+/// waits on what.
 double best_share(const Run& r, int workers) {
   const Throughput& s = r.service.at(workers);
-  const double planning = r.in_process.at(workers).mean_planning_us;
-  const double cost = workers == 1 ? s.server_cpu_us : s.server_cpu_us + s.client_cpu_us;
-  return cost > 0 ? std::min(1.0, planning / cost) : 0.0;
+  const double cores = std::max(1u, std::thread::hardware_concurrency());
+  const double service_per_s = cores / std::max(s.server_cpu_us + s.client_cpu_us, 1.0);
+  const double in_process_per_s =
+      workers / std::max(r.in_process.at(workers).mean_planning_us, 1.0);
+  return std::min(1.0, service_per_s / in_process_per_s);
 }
 
 Run run_once(const Options& o, int run_index) {
@@ -768,8 +782,7 @@ int main(int argc, char** argv) {
                 << fixed(med([&](const Run& r) { return r.in_process.at(w).mean_planning_us; }))
                 << "), client "
                 << fixed(med([&](const Run& r) { return r.service.at(w).client_cpu_us; }))
-                << " us; best service/in-process these " << w
-                << " core(s) allow with the client on them: "
+                << " us; estimated best service/in-process with the client on these cores: "
                 << fixed(med([&](const Run& r) { return best_share(r, w); }) * 100, 1) << " %\n";
     }
 

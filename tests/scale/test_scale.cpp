@@ -1,8 +1,8 @@
 // Scale-out over DDS with real rstar-server processes on loopback: each request planned once
 // across two or three servers, the common partition with one server, duplicates, kill -9 of a
 // server during a load run (failover, every request accounted for, a restarted server rejoins),
-// a killed client leaving nothing behind, and wait_for_maps waiting for every server. Domains 228
-// and 176..179 (232, also assigned, is
+// a killed client leaving nothing behind, and wait_for_maps waiting for every server.
+// Domains 228 and 176..179 (232, also assigned, is
 // unusable with the loopback configuration: its ports pass 65535 from participant index 63).
 
 #include <gtest/gtest.h>
@@ -235,9 +235,10 @@ TEST(Scale, WaitForMapsReturnsOnlyOnceEveryServerHoldsThePublishedMaps) {
   ASSERT_TRUE(each_serves(client, {a, b}));
   ASSERT_TRUE(client.wait_for_maps(kWait)) << "nothing published yet: nothing to wait for";
 
-  // b stopped (SIGSTOP: its DDS lease runs on, so it stays matched) cannot acknowledge.
+  // b stopped (SIGSTOP: its DDS lease runs on, so it stays matched) cannot acknowledge. Small
+  // maps: the map writer holds only some tens of kB unacknowledged before a write times out.
   ASSERT_EQ(::kill(server_b->pid(), SIGSTOP), 0);
-  const core::TestbedTask t = task(201);
+  const core::TestbedTask t = task(51);
   constexpr int kMaps = 6;
   for (int m = 0; m < kMaps; ++m)
     client.publish_map("wait-" + std::to_string(m), 1, t.grid);

@@ -6,6 +6,7 @@
 
 #include <cstdlib>
 #include <cstring>
+#include <stdexcept>
 #include <string>
 
 #include "rstar/wire/allocator.hpp"
@@ -28,10 +29,25 @@ std::size_t mappings_for_a_block_of(std::size_t bytes) {
   return during - before;
 }
 
-TEST(Allocator, AGridSizedBlockComesFromTheHeapAfterTuningAndTheOptOutsAreHonoured) {
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define RSTAR_SANITIZER_ALLOCATOR 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer) || \
+    __has_feature(memory_sanitizer)
+#define RSTAR_SANITIZER_ALLOCATOR 1
+#endif
+#endif
+
+TEST(Allocator, AGridSizedBlockComesFromTheHeapAfterTuningAndTheOptOutsAreHonoured) {
+#if defined(RSTAR_SANITIZER_ALLOCATOR)
   GTEST_SKIP() << "the sanitizer's allocator replaces glibc's malloc, which this test is about";
 #else
+  for (const char* name : {"GLIBC_TUNABLES", "MALLOC_MMAP_THRESHOLD_", "MALLOC_TRIM_THRESHOLD_"}) {
+    if (std::getenv(name) != nullptr) {
+      GTEST_SKIP() << name << " is set: glibc's thresholds are the environment's, not the "
+                   << "defaults this test starts from";
+    }
+  }
   // glibc maps a block above its mmap threshold (128 KiB at first) and, when such a block is
   // freed, raises the threshold to its size: so each check below uses a block larger than any
   // freed before, and none may exceed 32 MiB (the tuned threshold).
@@ -44,17 +60,18 @@ TEST(Allocator, AGridSizedBlockComesFromTheHeapAfterTuningAndTheOptOutsAreHonour
   unsetenv("RSTAR_MALLOC_TUNING");
   EXPECT_EQ(mappings_for_a_block_of(17 * kMiB), 1u) << "opted out: still mapped";
 
-  const char* tunables = std::getenv("GLIBC_TUNABLES");
-  const std::string saved = tunables ? tunables : "";
+  setenv("RSTAR_MALLOC_TUNING", "no", 1);
+  EXPECT_THROW(rstar::wire::tune_allocator_for_large_samples(), std::invalid_argument);
+  unsetenv("RSTAR_MALLOC_TUNING");
+
+  // The user's own thresholds win (read by glibc at start; here only our check of them).
   setenv("GLIBC_TUNABLES", "glibc.malloc.trim_threshold=1048576", 1);
-  EXPECT_NE(rstar::wire::tune_allocator_for_large_samples().find("GLIBC_TUNABLES"),
-            std::string::npos);
-  if (tunables) {
-    setenv("GLIBC_TUNABLES", saved.c_str(), 1);
-  } else {
-    unsetenv("GLIBC_TUNABLES");
-  }
-  EXPECT_EQ(mappings_for_a_block_of(18 * kMiB), 1u) << "the user's tunables win: still mapped";
+  EXPECT_NE(rstar::wire::tune_allocator_for_large_samples().find("environment"), std::string::npos);
+  unsetenv("GLIBC_TUNABLES");
+  setenv("MALLOC_MMAP_THRESHOLD_", "131072", 1);
+  EXPECT_NE(rstar::wire::tune_allocator_for_large_samples().find("environment"), std::string::npos);
+  unsetenv("MALLOC_MMAP_THRESHOLD_");
+  EXPECT_EQ(mappings_for_a_block_of(18 * kMiB), 1u) << "the user's thresholds win: still mapped";
 
   EXPECT_NE(rstar::wire::tune_allocator_for_large_samples().find("32 MiB"), std::string::npos);
   EXPECT_EQ(mappings_for_a_block_of(20 * kMiB), 0u) << "tuned: from the heap, the first time";

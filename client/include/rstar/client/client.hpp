@@ -19,11 +19,12 @@ namespace rstar::client {
 /// For a program that sends or receives grids inline: sets glibc's malloc up, process-wide, to
 /// serve blocks of up to 32 MiB from its heaps and keep what is freed, so that the buffers of
 /// each inline grid (hundreds of kB, several times per request) reuse memory already mapped
-/// instead of being mapped, faulted in and unmapped per request. Call once at the start of
-/// main, before other threads; rstar-client and rstar-server do (what it gains: README "The
-/// service"). The price: freed memory stays with the process, up to its peak use. Does nothing with
-/// RSTAR_MALLOC_TUNING=off or when GLIBC_TUNABLES sets glibc.malloc.mmap_threshold or
-/// trim_threshold. Returns what it did.
+/// rather than, as glibc's defaults can fall into, being handed back and faulted in again per
+/// request. Call once at the start of main, before other threads; rstar-client and rstar-server
+/// do (what it gains: README "The service"). The price: freed memory stays with the process, up
+/// to its peak use. Does nothing with RSTAR_MALLOC_TUNING=off or when the environment sets
+/// glibc's thresholds itself; throws std::invalid_argument for another RSTAR_MALLOC_TUNING value
+/// than on / off. Returns what it did.
 std::string tune_allocator_for_large_grids();
 
 /// The domain that CYCLONEDDS_URI configures (domain 0 unless it says otherwise).
@@ -121,17 +122,20 @@ class Client {
   /// with every change of the map. A server that starts later still receives the newest version
   /// of every map this client has published, as long as the client lives. Throws
   /// std::invalid_argument for an empty or over-long id, version 0, or a grid over the wire's
-  /// bounds.
+  /// bounds; std::runtime_error when DDS cannot take the map in time (a matched server that
+  /// stopped taking data, or died within its lease, leaves some tens of kB of maps
+  /// unacknowledged before writes time out).
   void publish_map(const std::string& id, std::uint32_t version, const core::Grid& grid);
   void publish_map(const std::string& id, std::uint32_t version, const OccupancyGrid& grid);
   /// The map goes away on the servers (requests naming it get unknown_map).
   void withdraw_map(const std::string& id);
-  /// Waits until every server matched now has received every map this client has published (DDS
-  /// acknowledged them): a request sent after it returns true finds those maps there. A map and
-  /// a request travel on different topics, which DDS does not order, so without this a request
-  /// sent right after publish_map may reach a server first and end unknown_map. False when some
-  /// server has not within the timeout (one that stopped, or died before its lease ran out,
-  /// never does). True at once when no server is matched: call wait_for_server first.
+  /// Waits until every matched server's map reader has received every map this client has
+  /// published (DDS acknowledged them): a request sent after it returns true finds those maps
+  /// there, unless the server refused one (too large for its limits: the request then says so).
+  /// A map and a request travel on different topics, which DDS does not order, so without this a
+  /// request sent right after publish_map may reach a server first and end unknown_map. False
+  /// when some server has not within the timeout (one that stopped, or died before its lease ran
+  /// out, never does). True at once when no server is matched: call wait_for_server first.
   bool wait_for_maps(std::chrono::milliseconds timeout);
 
   /// Waits until a server is matched both ways (it can take our requests, we can take its

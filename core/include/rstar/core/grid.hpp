@@ -2,6 +2,7 @@
 // An 8-connected occupancy grid stored as one flat row-major buffer with a one-cell blocked border,
 // so that neighbour loops in the searches need no bounds checks.
 
+#include <concepts>
 #include <cstddef>
 #include <cstdint>
 #include <span>
@@ -48,10 +49,10 @@ class Grid {
 
   /// A width × height grid whose rows `fill(y, row)` writes, y = 0..height-1 in order: `row`
   /// holds width() cells, each to be set to kFree or kBlocked (any nonzero value counts as
-  /// blocked). Each cell is written once: the bulk form of assign_row for a grid that arrives
-  /// whole (an inline occupancy grid, with every request). Throws as Grid(width, height) does,
-  /// and what `fill` throws.
-  template <class Fill>
+  /// blocked). The bulk form of assign_row for a grid that arrives whole (an inline occupancy
+  /// grid, with every request): one pass over the buffer to block it, then each row filled and
+  /// counted while it is in cache. Throws as Grid(width, height) does, and what `fill` throws.
+  template <std::invocable<std::int32_t, std::span<std::uint8_t>> Fill>
   static Grid from_rows(std::int32_t width, std::int32_t height, Fill&& fill);
 
   std::size_t blocked_count() const { return blocked_; }
@@ -88,7 +89,7 @@ class Grid {
   std::vector<std::uint8_t> cells_;
 };
 
-template <class Fill>
+template <std::invocable<std::int32_t, std::span<std::uint8_t>> Fill>
 Grid Grid::from_rows(std::int32_t width, std::int32_t height, Fill&& fill) {
   Grid grid(width, height, AllBlocked{});
   std::size_t blocked = 0;
