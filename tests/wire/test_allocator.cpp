@@ -11,8 +11,18 @@
 
 #include "rstar/wire/allocator.hpp"
 
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define RSTAR_SANITIZER_ALLOCATOR 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer) || \
+    __has_feature(memory_sanitizer)
+#define RSTAR_SANITIZER_ALLOCATOR 1
+#endif
+#endif
+
 namespace {
 
+#if !defined(RSTAR_SANITIZER_ALLOCATOR)
 /// Blocks glibc serves with mmap right now (each large malloc without the tuning is one).
 std::size_t mapped_blocks() {
   return mallinfo2().hblks;
@@ -28,19 +38,41 @@ std::size_t mappings_for_a_block_of(std::size_t bytes) {
   std::free(block);
   return during - before;
 }
-
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-#define RSTAR_SANITIZER_ALLOCATOR 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer) || \
-    __has_feature(memory_sanitizer)
-#define RSTAR_SANITIZER_ALLOCATOR 1
-#endif
 #endif
 
-TEST(Allocator, AGridSizedBlockComesFromTheHeapAfterTuningAndTheOptOutsAreHonoured) {
+/// The environment's say, with the value of `name` set for the call (restored after).
+std::string tuned_with(const char* name, const char* value) {
+  const char* before = std::getenv(name);
+  const std::string saved = before ? before : "";
+  setenv(name, value, 1);
+  std::string what;
+  try {
+    what = rstar::wire::tune_allocator_for_large_samples();
+  } catch (...) {
+    before ? setenv(name, saved.c_str(), 1) : unsetenv(name);
+    throw;
+  }
+  before ? setenv(name, saved.c_str(), 1) : unsetenv(name);
+  return what;
+}
+
+// Each opt-out returns before the allocator is touched: this test runs under every build.
+TEST(Allocator, TheOptOutsLeaveTheAllocatorAloneAndABadSettingIsRefused) {
+  EXPECT_NE(tuned_with("RSTAR_MALLOC_TUNING", "off").find("RSTAR_MALLOC_TUNING=off"),
+            std::string::npos);
+  EXPECT_THROW(tuned_with("RSTAR_MALLOC_TUNING", "no"), std::invalid_argument);
+  EXPECT_THROW(tuned_with("RSTAR_MALLOC_TUNING", "OFF"), std::invalid_argument);
+  // The user's own thresholds win (glibc read them at start; here, our check of them).
+  EXPECT_NE(tuned_with("GLIBC_TUNABLES", "glibc.malloc.trim_threshold=1048576").find("environment"),
+            std::string::npos);
+  EXPECT_NE(tuned_with("MALLOC_MMAP_THRESHOLD_", "131072").find("environment"), std::string::npos);
+  EXPECT_NE(tuned_with("MALLOC_TRIM_THRESHOLD_", "131072").find("environment"), std::string::npos);
+}
+
+TEST(Allocator, AGridSizedBlockComesFromTheHeapAfterTuningAndNotBefore) {
 #if defined(RSTAR_SANITIZER_ALLOCATOR)
-  GTEST_SKIP() << "the sanitizer's allocator replaces glibc's malloc, which this test is about";
+  GTEST_SKIP() << "the sanitizer's allocator replaces glibc's malloc, whose thresholds this "
+                  "test checks (the release build runs it)";
 #else
   for (const char* name : {"GLIBC_TUNABLES", "MALLOC_MMAP_THRESHOLD_", "MALLOC_TRIM_THRESHOLD_"}) {
     if (std::getenv(name) != nullptr) {
@@ -53,24 +85,9 @@ TEST(Allocator, AGridSizedBlockComesFromTheHeapAfterTuningAndTheOptOutsAreHonour
   // freed before, and none may exceed 32 MiB (the tuned threshold).
   constexpr std::size_t kMiB = 1u << 20;
   ASSERT_EQ(mappings_for_a_block_of(16 * kMiB), 1u) << "glibc's defaults map such a block";
-
-  setenv("RSTAR_MALLOC_TUNING", "off", 1);
-  EXPECT_NE(rstar::wire::tune_allocator_for_large_samples().find("RSTAR_MALLOC_TUNING=off"),
-            std::string::npos);
-  unsetenv("RSTAR_MALLOC_TUNING");
+  (void)tuned_with("RSTAR_MALLOC_TUNING", "off");
   EXPECT_EQ(mappings_for_a_block_of(17 * kMiB), 1u) << "opted out: still mapped";
-
-  setenv("RSTAR_MALLOC_TUNING", "no", 1);
-  EXPECT_THROW(rstar::wire::tune_allocator_for_large_samples(), std::invalid_argument);
-  unsetenv("RSTAR_MALLOC_TUNING");
-
-  // The user's own thresholds win (read by glibc at start; here only our check of them).
-  setenv("GLIBC_TUNABLES", "glibc.malloc.trim_threshold=1048576", 1);
-  EXPECT_NE(rstar::wire::tune_allocator_for_large_samples().find("environment"), std::string::npos);
-  unsetenv("GLIBC_TUNABLES");
-  setenv("MALLOC_MMAP_THRESHOLD_", "131072", 1);
-  EXPECT_NE(rstar::wire::tune_allocator_for_large_samples().find("environment"), std::string::npos);
-  unsetenv("MALLOC_MMAP_THRESHOLD_");
+  (void)tuned_with("MALLOC_TRIM_THRESHOLD_", "131072");
   EXPECT_EQ(mappings_for_a_block_of(18 * kMiB), 1u) << "the user's thresholds win: still mapped";
 
   EXPECT_NE(rstar::wire::tune_allocator_for_large_samples().find("32 MiB"), std::string::npos);
