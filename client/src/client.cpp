@@ -750,7 +750,17 @@ void Client::withdraw_map(const std::string& id) {
 }
 
 bool Client::wait_for_maps(std::chrono::milliseconds timeout) {
-  return impl_->maps.wait_for_acks(timeout);
+  const auto deadline = Clock::now() + timeout;
+  // Acknowledgements come from the map readers matched so far, and a server's map reader can
+  // match later than its request reader: first, one map reader per server known.
+  std::size_t known = matched_servers();
+  {
+    std::lock_guard lock(impl_->mutex);
+    known = std::max(known, impl_->servers.size());
+  }
+  if (!impl_->maps.wait_for_readers(static_cast<std::uint32_t>(known), timeout)) return false;
+  const auto left = std::max(Clock::duration::zero(), deadline - Clock::now());
+  return impl_->maps.wait_for_acks(left);
 }
 
 bool Client::wait_for_server(std::chrono::milliseconds timeout) {

@@ -129,13 +129,14 @@ class Client {
   void publish_map(const std::string& id, std::uint32_t version, const OccupancyGrid& grid);
   /// The map goes away on the servers (requests naming it get unknown_map).
   void withdraw_map(const std::string& id);
-  /// Waits until every matched server's map reader has received every map this client has
-  /// published (DDS acknowledged them): a request sent after it returns true finds those maps
-  /// there, unless the server refused one (too large for its limits: the request then says so).
-  /// A map and a request travel on different topics, which DDS does not order, so without this a
-  /// request sent right after publish_map may reach a server first and end unknown_map. False
-  /// when some server has not within the timeout (one that stopped, or died before its lease ran
-  /// out, never does). True at once when no server is matched: call wait_for_server first.
+  /// Waits until every server known (matched, or listed by its status) has a map reader matched
+  /// and that reader has received every map this client has published (DDS acknowledged them): a
+  /// request sent after it returns true finds those maps there, unless the server refused one (too
+  /// large for its limits: the request then says so). A map and a request travel on different
+  /// topics, which DDS does not order, so without this a request sent right after publish_map may
+  /// reach a server first and end unknown_map. False when some server has not within the timeout
+  /// (one that stopped, or died before its lease ran out, never does). True at once when no server
+  /// is matched: call wait_for_server first.
   bool wait_for_maps(std::chrono::milliseconds timeout);
 
   /// Waits until a server is matched both ways (it can take our requests, we can take its
