@@ -234,6 +234,11 @@ TEST(Scale, WaitForMapsReturnsOnlyOnceEveryServerHoldsThePublishedMaps) {
   ASSERT_EQ(await_servers(client, 2).size(), 2u);
   ASSERT_TRUE(each_serves(client, {a, b}));
   ASSERT_TRUE(client.wait_for_maps(kWait)) << "nothing published yet: nothing to wait for";
+  // Cyclone waits only for readers that have answered the writer once: a first map, so that
+  // both servers' map readers have (a reader that matched moments ago is not waited for).
+  const core::TestbedTask first = task(51);
+  client.publish_map("wait-first", 1, first.grid);
+  ASSERT_TRUE(client.wait_for_maps(kWait));
 
   // b stopped (SIGSTOP: its DDS lease runs on, so it stays matched) cannot acknowledge. Small
   // maps: the map writer holds only some tens of kB unacknowledged before a write times out.

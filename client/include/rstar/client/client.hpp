@@ -136,7 +136,10 @@ class Client {
   /// topics, which DDS does not order, so without this a request sent right after publish_map may
   /// reach a server first and end unknown_map. False when some server has not within the timeout
   /// (one that stopped, or died before its lease ran out, never does). True at once when no server
-  /// is matched: call wait_for_server first.
+  /// is matched: call wait_for_server first. DDS (Cyclone) waits only for readers that have
+  /// answered this writer once, which a server's map reader does within moments of matching: one
+  /// that matched in those moments can be left out, and a request it answers unknown_map can be
+  /// sent again.
   bool wait_for_maps(std::chrono::milliseconds timeout);
 
   /// Waits until a server is matched both ways (it can take our requests, we can take its
