@@ -311,7 +311,7 @@ Grid grid_from_occupancy(std::span<const std::int8_t> values, std::int32_t width
                                 std::to_string(height) + " needs " + std::to_string(expected) +
                                 " values, got " + std::to_string(values.size()));
   }
-  // Branch-free per row (the compiler vectorises it), each cell written once: a grid of
+  // Branch-free per row (the compiler vectorises it), straight into the grid's rows: a grid of
   // millions of cells arrives with every request that sends one inline.
   const auto w = static_cast<std::size_t>(width);
   const std::int8_t threshold = options.occupied_threshold;
@@ -339,8 +339,7 @@ Grid grid_from_occupancy(std::span<const std::int8_t> values, std::int32_t width
       }
     }
   };
-  Grid grid = Grid::from_rows(width, height, fill);
-  return grid;
+  return Grid::from_rows(width, height, fill);
 }
 
 // ---- Moving AI map -----------------------------------------------------------------------------

@@ -7,8 +7,8 @@ target_compile_definitions(rstar_bench PRIVATE
 # The service's overhead over planning and its throughput against an rstar-server process, beside
 # ddsperf for the transport's floor (prints figures; not a test).
 add_executable(rstar_service_bench service_bench.cpp)
-target_link_libraries(rstar_service_bench PRIVATE rstar_build_flags rstar::client rstar::wire rstar_test_process
-  Threads::Threads)
+target_link_libraries(rstar_service_bench PRIVATE rstar_build_flags rstar::client rstar::wire
+  rstar_test_process Threads::Threads)
 add_dependencies(rstar_service_bench rstar-server)
 target_compile_definitions(rstar_service_bench PRIVATE
   RSTAR_SERVER_EXE="$<TARGET_FILE:rstar-server>"

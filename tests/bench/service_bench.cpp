@@ -517,8 +517,7 @@ std::string fixed(double v, int precision = 0) {
 struct Routing {
   int bystanders = 0;
   bool shared = false;
-  Overhead overhead;
-  double server_cpu_us_per_request = 0;
+  Overhead overhead;  ///< its server_cpu_us: the server's CPU per request
 };
 
 Routing measure_routing(const Options& o, int bystanders, bool shared,
@@ -550,7 +549,6 @@ Routing measure_routing(const Options& o, int bystanders, bool shared,
   r.bystanders = bystanders;
   r.shared = shared;
   r.overhead = measure_overhead(client, server, by_ref, o.requests);
-  r.server_cpu_us_per_request = r.overhead.server_cpu_us;
   return r;
 }
 
@@ -573,7 +571,7 @@ void run_routing(const Options& o) {
                   << (shared ? "sharing the partition" : "elsewhere            ")
                   << "  overhead p50/p99 us " << fixed(r.overhead.p50_us) << "/"
                   << fixed(r.overhead.p99_us) << "  server CPU us/request "
-                  << fixed(r.server_cpu_us_per_request) << std::endl;
+                  << fixed(r.overhead.server_cpu_us) << std::endl;
       }
     }
   }
@@ -582,7 +580,7 @@ void run_routing(const Options& o) {
     std::vector<double> p50, cpu;
     for (const Routing& r : rs) {
       p50.push_back(r.overhead.p50_us);
-      cpu.push_back(r.server_cpu_us_per_request);
+      cpu.push_back(r.overhead.server_cpu_us);
     }
     std::cout << "  " << key.first << " bystanders "
               << (key.second ? "sharing the partition" : "elsewhere            ")
@@ -665,7 +663,6 @@ int main(int argc, char** argv) {
       o.size = std::stoi(value);
     } else if (arg == "--idle-spin-us") {
       o.idle_spin_us = std::stoi(value);
-
     } else {
       return usage(("unknown option " + arg).c_str());
     }
@@ -785,7 +782,6 @@ int main(int argc, char** argv) {
                 << " us; estimated best service/in-process with the client on these cores: "
                 << fixed(med([&](const Run& r) { return best_share(r, w); }) * 100, 1) << " %\n";
     }
-
   } catch (const std::exception& e) {
     std::cerr << "rstar_service_bench: " << e.what() << '\n';
     return 1;

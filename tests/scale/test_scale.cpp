@@ -1,9 +1,9 @@
 // Scale-out over DDS with real rstar-server processes on loopback: each request planned once
 // across two or three servers, the common partition with one server, duplicates, kill -9 of a
 // server during a load run (failover, every request accounted for, a restarted server rejoins),
-// a killed client leaving nothing behind, and wait_for_maps waiting for every server.
-// Domains 228 and 176..179 (232, also assigned, is
-// unusable with the loopback configuration: its ports pass 65535 from participant index 63).
+// a killed client leaving nothing behind, and wait_for_maps waiting for every server. Domains 228
+// and 176..179 (232, also assigned, is unusable with the loopback configuration: its ports pass
+// 65535 from participant index 63).
 
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -234,16 +234,15 @@ TEST(Scale, WaitForMapsReturnsOnlyOnceEveryServerHoldsThePublishedMaps) {
   ASSERT_EQ(await_servers(client, 2).size(), 2u);
   ASSERT_TRUE(each_serves(client, {a, b}));
   ASSERT_TRUE(client.wait_for_maps(kWait)) << "nothing published yet: nothing to wait for";
-  // Cyclone waits only for readers that have answered the writer once: a first map, so that
+  // Small maps: the map writer holds only some tens of kB unacknowledged before a write times
+  // out. Cyclone waits only for readers that have answered the writer once: a first map, so that
   // both servers' map readers have (a reader that matched moments ago is not waited for).
-  const core::TestbedTask first = task(51);
-  client.publish_map("wait-first", 1, first.grid);
+  const core::TestbedTask t = task(51);
+  client.publish_map("wait-first", 1, t.grid);
   ASSERT_TRUE(client.wait_for_maps(kWait));
 
-  // b stopped (SIGSTOP: its DDS lease runs on, so it stays matched) cannot acknowledge. Small
-  // maps: the map writer holds only some tens of kB unacknowledged before a write times out.
+  // b stopped (SIGSTOP: its DDS lease runs on, so it stays matched) cannot acknowledge.
   ASSERT_EQ(::kill(server_b->pid(), SIGSTOP), 0);
-  const core::TestbedTask t = task(51);
   constexpr int kMaps = 6;
   for (int m = 0; m < kMaps; ++m)
     client.publish_map("wait-" + std::to_string(m), 1, t.grid);
