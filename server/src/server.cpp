@@ -114,6 +114,16 @@ thread_local bool t_replies_deferred = false;
 /// How long a reply may wait for a slow client before it is given up (see send()); while the
 /// server stops, a reply that times out once is given up at once.
 constexpr auto kReplyPatience = 30s;
+/// How long one attempt to write a reply blocks (the reply writer's max_blocking_time): between
+/// attempts the DDS thread takes what waits in the readers (see relieve_intake).
+constexpr auto kReplyWriteSlice = 20ms;
+/// Intake replies held at most, the listener's and those relieve_intake makes: beyond it, while a
+/// reply still waits, requests are taken and dropped unanswered (ServerCounters::shed). Only a
+/// client that keeps the reply writer waiting for minutes while others flood gets here; each
+/// held reply is a few hundred bytes.
+constexpr std::size_t kMaxHeldReplies = 65'536;
+/// Set on the DDS thread, which relieves intake while one of its replies waits.
+thread_local bool t_dds_thread = false;
 
 void check_options(const ServerOptions& o) {
   auto fail = [](const std::string& what) {
@@ -233,6 +243,11 @@ class Server::Impl {
   void on_requests() noexcept;
   /// Writes the replies intake deferred (DDS thread, not under IntakeLock).
   void flush_deferred();
+  /// While a reply of the DDS thread waits for acknowledgements: takes what waits in the request,
+  /// cancel and map readers, holding the replies that makes (see write_reply).
+  void relieve_intake();
+  /// Takes cancels and handles them; their replies are held for flush_deferred.
+  void take_cancels_held();
   std::size_t deferred_count() const;
   void take_cancels();
   void handle_request(const wire::Received<wire::PlanRequestMsg>& sample, Phase phase);
@@ -319,7 +334,7 @@ class Server::Impl {
   struct Counters {
     std::atomic<std::uint64_t> received{0}, replied{0}, served{0}, ok{0}, rejected{0}, busy{0},
         cancelled{0}, timed_out{0}, internal{0}, reply_failures{0}, cancels{0}, duplicates{0},
-        abandoned{0};
+        abandoned{0}, shed{0};
   } counters_;
   // For the periodic summary (DDS thread only).
   Clock::time_point last_summary_{};
@@ -340,8 +355,11 @@ void Server::Impl::start() {
                  options_.security_dir.string());
   }
   // The ReplyWriter before the RequestReader, so a client that matched our reader can be
-  // answered.
-  replies_.emplace(*participant_, where);
+  // answered. Its writes block kReplyWriteSlice at a time (write_reply says why).
+  wire::EndpointOptions reply_where = where;
+  reply_where.qos = wire::qos::plan_reply();
+  reply_where.qos->reliable(kReplyWriteSlice);
+  replies_.emplace(*participant_, reply_where);
   status_.emplace(*participant_, where);
   map_reader_.emplace(*participant_, where);
   cancels_.emplace(*participant_, where);
@@ -422,6 +440,7 @@ ServerCounters Server::Impl::counters() const {
   c.timed_out = counters_.timed_out.load();
   c.internal = counters_.internal.load();
   c.reply_failures = counters_.reply_failures.load();
+  c.shed = counters_.shed.load();
   c.cancels = counters_.cancels.load();
   c.duplicates = counters_.duplicates.load();
   c.clients = board_.clients();
@@ -452,6 +471,7 @@ bool Server::Impl::wait_until(const std::function<bool(const ServerCounters&)>& 
 // ---- The DDS thread -------------------------------------------------------------------------
 
 void Server::Impl::run_dds() {
+  t_dds_thread = true;
   constexpr std::intptr_t kRequests = 1, kCancels = 2, kMaps = 3, kWake = 4;
   std::optional<wire::dds::WaitSet> waitset;
   try {
@@ -521,6 +541,8 @@ void Server::Impl::run_dds() {
         log_summary(now);
         next_status = std::max(next_status + options_.status_period, now);
       }
+      // Replies relieve_intake held while the last writes waited: written next round, at once.
+      if (deferred_count() > 0) requests_left = true;
       if (phase == Phase::draining) {
         if (!grace_over && now >= grace_end) {
           grace_over = true;
@@ -566,9 +588,9 @@ void Server::Impl::run_dds() {
   const ServerCounters c = counters();
   spdlog::info(
       "stopped: {} received, {} replied, {} served, {} rejected ({} busy), {} cancelled, "
-      "{} timed out, {} reply failures",
+      "{} timed out, {} reply failures, {} shed",
       c.received, c.replied, c.served, c.rejected, c.busy, c.cancelled, c.timed_out,
-      c.reply_failures);
+      c.reply_failures, c.shed);
 }
 
 void Server::Impl::take_maps() {
@@ -758,6 +780,11 @@ void Server::Impl::handle_request(const wire::Received<wire::PlanRequestMsg>& sa
 }
 
 void Server::Impl::take_cancels() {
+  take_cancels_held();
+  flush_deferred();  // the cancelled requests' replies, made under the intake lock
+}
+
+void Server::Impl::take_cancels_held() {
   std::vector<wire::Received<wire::CancelMsg>> got;
   while (cancels_->take(got, 64) > 0) {
     IntakeLock intake(*this);  // after the take: see IntakeLock
@@ -773,7 +800,6 @@ void Server::Impl::take_cancels() {
     }
     got.clear();
   }
-  flush_deferred();  // the cancelled requests' replies, made under the intake lock
 }
 
 void Server::Impl::handle_cancel(const wire::CancelMsg& msg) {
@@ -950,12 +976,20 @@ void Server::Impl::write_reply(wire::PlanReplyMsg& reply) {
     Impl* self;
     ~Announce() { self->changed(); }
   } announce{this};
-  // A reliable write times out (after the QoS's 1 s) when a reader's history is full: a client
-  // that does not take its replies fast enough. Its reply is not dropped for that: the write is
-  // tried again until it goes through or kReplyPatience has passed. A client that is gone stops
-  // holding the writer back once its lease expires (its reader is then unmatched), well within
-  // that. Meanwhile this thread waits, which slows the server's intake down to what its
-  // clients take: back-pressure instead of lost replies.
+  // A reliable write waits while readers have not acknowledged enough of what was written: a
+  // client that does not take its replies fast enough, or acknowledgements still on their way.
+  // Its reply is not dropped for that: the write is tried again, kReplyWriteSlice at a time,
+  // until it goes through or kReplyPatience has passed. A client that is gone stops holding the
+  // writer back once its lease expires (its reader is then unmatched), well within that.
+  //
+  // The acknowledgements arrive on Cyclone's receive thread, which also delivers requests, and
+  // it delivers a sample to a full reader by retrying until the reader has room. So while this
+  // thread waits with intake paused (the listener leaves requests once kMaxDeferredReplies wait
+  // here), the request reader fills, the receive thread stops, and no acknowledgement can
+  // arrive: each reply would then wait kReplyPatience, for good. Between attempts the DDS
+  // thread therefore takes what waits in the readers itself (relieve_intake). Meanwhile the
+  // listener still leaves requests in the reader while many replies wait: back-pressure on a
+  // flood, instead of lost replies.
   const auto give_up = Clock::now() + kReplyPatience;
   for (int attempt = 1;; ++attempt) {
     try {
@@ -969,9 +1003,13 @@ void Server::Impl::write_reply(wire::PlanReplyMsg& reply) {
       if (e.code() == wire::dds::Error::kTimeout && Clock::now() < give_up &&
           !stop_requested_.load()) {
         if (attempt == 1) {
-          spdlog::warn("reply to {}:{} waits: a client does not keep up ({}); trying again",
-                       short_id(reply.client_id), reply.request_id, e.what());
+          spdlog::debug("reply to {}:{} waits for acknowledgements ({}); trying again",
+                        short_id(reply.client_id), reply.request_id, e.what());
+        } else if (attempt == 1'000ms / kReplyWriteSlice) {
+          spdlog::warn("reply to {}:{} has waited 1 s: a client does not keep up; trying again",
+                       short_id(reply.client_id), reply.request_id);
         }
+        if (t_dds_thread) relieve_intake();
         continue;
       }
       counters_.reply_failures.fetch_add(1);
@@ -986,6 +1024,32 @@ void Server::Impl::write_reply(wire::PlanReplyMsg& reply) {
     }
   }
   counters_.replied.fetch_add(1);
+}
+
+void Server::Impl::relieve_intake() {
+  take_maps();
+  if (cancels_) take_cancels_held();
+  if (!requests_) return;  // stopping: the reader is gone
+  IntakeLock intake(*this);
+  const Phase phase = intake_phase_.load();
+  for (;;) {
+    if (deferred_count() < kMaxHeldReplies) {
+      if (!take_requests(phase)) return;
+      continue;
+    }
+    // No room left to hold a reply: take and drop, so that the receive thread stays free.
+    request_batch_.clear();
+    const std::size_t n = requests_->take(request_batch_, kRequestBatch);
+    request_batch_.clear();
+    if (n == 0) return;
+    counters_.received.fetch_add(n);
+    if (counters_.shed.fetch_add(n) == 0) {
+      spdlog::error(
+          "{} replies wait for a client that does not take them: requests are dropped "
+          "unanswered until they can be written (counted as shed)",
+          kMaxHeldReplies);
+    }
+  }
 }
 
 // ---- Workers --------------------------------------------------------------------------------

@@ -11,7 +11,8 @@ add_dependencies(server_binary_test rstar-server)
 target_compile_definitions(server_binary_test PRIVATE
   RSTAR_SERVER_BINARY="$<TARGET_FILE:rstar-server>")
 
-# 100,000 hostile requests against the binary while a well-behaved client plans (domain 170).
+# 100,000 hostile requests against the binary while a well-behaved client plans (domain 170), and
+# a client that stops taking its replies (171).
 rstar_add_test(server_flood_test test_flood.cpp ../wire/tsan_suppressions.cpp
   LIBS rstar::server rstar::wire GTest::gmock Threads::Threads)
 add_dependencies(server_flood_test rstar-server)
@@ -20,6 +21,11 @@ target_compile_definitions(server_flood_test PRIVATE
 if(RSTAR_SANITIZE)
   target_compile_definitions(server_flood_test PRIVATE RSTAR_SANITIZED)
 endif()
+# The flood tests' second client, a process of its own (domain 171).
+add_executable(flood_peer flood_peer.cpp ../wire/tsan_suppressions.cpp)
+target_link_libraries(flood_peer PRIVATE rstar_build_flags rstar::wire)
+add_dependencies(server_flood_test flood_peer)
+target_compile_definitions(server_flood_test PRIVATE RSTAR_FLOOD_PEER="$<TARGET_FILE:flood_peer>")
 
 # Raw garbage CDR on the request topic at volume against the binary (domain 175).
 rstar_add_test(server_garbage_test test_garbage.cpp ../wire/tsan_suppressions.cpp

@@ -13,6 +13,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <mutex>
@@ -253,6 +254,121 @@ TEST(Flood, EveryHostileRequestIsRefusedWhileAWellBehavedClientIsServedAndMemory
       "the first %zu, %ld kB at the end (%+ld kB)\n",
       total, seconds, static_cast<double>(total) / seconds, write_timeouts, polite_ok.load(),
       polite_p50, polite_max, rss_warm, warm_up, rss_end, growth);
+  EXPECT_EQ(server.stop().code, 0);
+}
+
+// A client that stops taking its replies holds the server's reply writer back (DDS reliability
+// waits for every matched reader), and the requests that arrive meanwhile fill the server's
+// request reader. Cyclone delivers a sample to a full reader by retrying on the thread that
+// received it, and in its default synchronous delivery that thread also carries the
+// acknowledgements the reply writer waits for: the two then wait for each other, and the server
+// answers one reply per kReplyPatience (30 s) from then on, even once the client takes again (CI
+// saw it in the flood above). Here client A stops taking until its writes are pushed back, a
+// second client process floods meanwhile, then A takes again: every request of both must be
+// answered, and a well-behaved client served again.
+TEST(Flood, AClientThatStopsTakingItsRepliesDoesNotWedgeTheServer) {
+  constexpr std::uint32_t kStallDomain = kDomain + 1;
+  const std::string partition = test::unique_partition();
+  ChildProcess server(
+      {.argv = {RSTAR_SERVER_BINARY, "--domain", std::to_string(kStallDomain), "--partition",
+                partition, "--workers", "1", "--queue", "64", "--log-level", "warn"}});
+  ASSERT_GT(server.pid(), 0) << server.error();
+
+  wire::dds::Participant participant(kStallDomain);
+  wire::EndpointOptions where;
+  where.partitions = {partition};
+  wire::RequestWriter requests(participant, where);
+  wire::EndpointOptions mine = where;
+  mine.client_id = requests.guid();
+  wire::ReplyReader replies(participant, mine);
+  ASSERT_TRUE(requests.wait_for_readers(1, kPatience));
+  ASSERT_TRUE(replies.wait_for_writers(1, kPatience));
+  TestClient polite(kStallDomain, partition);
+  ASSERT_TRUE(polite.connect());
+  polite.send(test::quick_request(1));
+  const auto first = polite.reply_to(1);
+  ASSERT_TRUE(first.has_value());
+  ASSERT_EQ(first->status, StatusCode::ok) << first->message;
+
+  // A: requests for a map nobody published (each refused at intake: a reply the server writes at
+  // once), without taking a reply, until DDS pushes back.
+  const wire::PlanRequestMsg unknown =
+      wire::to_request(core::Query{}, wire::MapRefMsg{"no-such-map", 0}, 0);
+  constexpr std::size_t kMost = 20'000;
+  std::size_t written = 0;
+  for (bool pushed_back = false; !pushed_back && written < kMost;) {
+    wire::PlanRequestMsg msg = unknown;
+    msg.request_id = written + 1;
+    try {
+      requests.write(msg);
+      ++written;
+    } catch (const wire::dds::Error& e) {
+      ASSERT_EQ(e.code(), wire::dds::Error::kTimeout) << e.what();
+      pushed_back = true;
+    }
+  }
+  ASSERT_GT(written, 0u);
+
+  // B floods from its own process for 3 s while A still does not take.
+  ChildProcess flood({.argv = {RSTAR_FLOOD_PEER, std::to_string(kStallDomain), partition, "3",
+                               std::to_string(kPatience.count())},
+                      .stdout_to = std::filesystem::path(testing::TempDir()) /
+                                   ("flood_peer." + std::to_string(::getpid()) + ".out")});
+  ASSERT_TRUE(flood.started()) << flood.error();
+  std::this_thread::sleep_for(4s);
+
+  // A takes again: every request it wrote is answered, once.
+  std::vector<std::uint8_t> seen(written + 1, 0);
+  std::size_t answered = 0, duplicated = 0, wrong = 0;
+  const auto taking = Clock::now();
+  {
+    wire::dds::WaitSet waitset(participant);
+    waitset.attach(replies.condition(), 1);
+    std::vector<wire::Received<wire::PlanReplyMsg>> got;
+    const auto deadline = taking + kPatience;
+    while (answered < written && Clock::now() < deadline) {
+      got.clear();
+      if (replies.take(got, 256) == 0) {
+        waitset.wait(50ms);
+        continue;
+      }
+      for (const auto& r : got) {
+        const std::uint64_t id = r.msg.request_id;
+        if (id == 0 || id > written || r.msg.status != StatusCode::unknown_map) {
+          ++wrong;
+        } else if (seen[id]++ > 0) {
+          ++duplicated;
+        } else {
+          ++answered;
+        }
+      }
+    }
+  }
+  const double drain_s = std::chrono::duration<double>(Clock::now() - taking).count();
+  EXPECT_EQ(answered, written) << "the server stopped answering A after " << answered;
+  EXPECT_EQ(duplicated, 0u);
+  EXPECT_EQ(wrong, 0u);
+
+  // B got every reply it was owed.
+  const auto b = flood.wait_for(kPatience + 10s);
+  ASSERT_TRUE(b.has_value()) << "the second client was still waiting for its replies";
+  EXPECT_EQ(b->code, 0) << flood.out();
+
+  // And the well-behaved client is served again.
+  const auto t0 = Clock::now();
+  polite.send(test::quick_request(2));
+  const auto again = polite.reply_to(2);
+  const double polite_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  ASSERT_TRUE(again.has_value()) << "no reply to the well-behaved client";
+  EXPECT_EQ(again->status, StatusCode::ok) << again->message;
+
+  std::string b_said = flood.out();
+  while (!b_said.empty() && b_said.back() == '\n')
+    b_said.pop_back();
+  std::printf(
+      "stalled client A: %zu requests written before DDS pushed back, all %zu answered %.2f s "
+      "after it took again; second client B: %s; well-behaved client then served in %.1f ms\n",
+      written, answered, drain_s, b_said.c_str(), polite_ms);
   EXPECT_EQ(server.stop().code, 0);
 }
 

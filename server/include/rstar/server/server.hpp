@@ -91,7 +91,11 @@ struct ServerCounters {
   /// instance is left to dispose.
   std::size_t known_clients = 0;
   std::uint64_t abandoned = 0;  ///< queued requests dropped because their client went away
-  std::uint64_t maps = 0;       ///< maps currently held
+  /// Requests taken and dropped unanswered because 65,536 replies were already waiting to be
+  /// written: only while a client that does not take its replies holds the reply writer back
+  /// (DDS reliability waits for every reader) and others keep sending.
+  std::uint64_t shed = 0;
+  std::uint64_t maps = 0;  ///< maps currently held
   std::size_t queue_depth = 0;
   std::size_t in_flight = 0;
 };

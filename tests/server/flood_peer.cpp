@@ -1,0 +1,121 @@
+// A second client process for test_flood: writes requests that each name a map nobody published
+// (every one is refused at intake, so each is a reply the server writes at once) for a given time,
+// retrying a write that DDS pushes back on, while a thread takes its replies; then waits for the
+// replies still owed. It is a process of its own because Cyclone receives for every participant
+// of a process on one thread: a client in the test's process would be held up with the one the
+// test stalls.
+//
+//   flood_peer DOMAIN PARTITION SECONDS PATIENCE_SECONDS
+//
+// Prints "written N answered M duplicated D wrong W" and exits 0 when every request written was
+// answered once with unknown_map within PATIENCE_SECONDS of the last write, else 1 (2: bad usage
+// or no server).
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <cstdio>
+#include <exception>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "rstar/core/planner.hpp"
+#include "rstar/wire/convert.hpp"
+#include "rstar/wire/dds.hpp"
+#include "rstar/wire/endpoints.hpp"
+
+namespace {
+
+using namespace std::chrono_literals;
+using Clock = std::chrono::steady_clock;
+namespace wire = rstar::wire;
+
+int run(std::uint32_t domain, const std::string& partition, std::chrono::duration<double> flood,
+        std::chrono::duration<double> patience) {
+  wire::dds::Participant participant(domain);
+  wire::EndpointOptions where;
+  where.partitions = {partition};
+  wire::RequestWriter requests(participant, where);
+  wire::EndpointOptions mine = where;
+  mine.client_id = requests.guid();
+  wire::ReplyReader replies(participant, mine);
+  if (!requests.wait_for_readers(1, 30s) || !replies.wait_for_writers(1, 30s)) {
+    std::fprintf(stderr, "flood_peer: no server on domain %u partition %s\n", domain,
+                 partition.c_str());
+    return 2;
+  }
+
+  std::mutex m;
+  std::vector<std::uint8_t> seen;  // by request id; grown by the writer before each write
+  std::atomic<std::size_t> answered{0}, duplicated{0}, wrong{0};
+  std::atomic<bool> done{false};
+  std::thread receiver([&] {
+    wire::dds::WaitSet waitset(participant);
+    waitset.attach(replies.condition(), 1);
+    std::vector<wire::Received<wire::PlanReplyMsg>> got;
+    while (!done.load()) {
+      got.clear();
+      if (replies.take(got, 256) == 0) {
+        waitset.wait(50ms);
+        continue;
+      }
+      std::lock_guard lock(m);
+      for (const auto& r : got) {
+        const std::uint64_t id = r.msg.request_id;
+        if (id == 0 || id >= seen.size() || r.msg.status != wire::StatusCode::unknown_map) {
+          ++wrong;
+        } else if (seen[id]++ > 0) {
+          ++duplicated;
+        } else {
+          ++answered;
+        }
+      }
+    }
+  });
+
+  const wire::PlanRequestMsg unknown =
+      wire::to_request(rstar::core::Query{}, wire::MapRefMsg{"no-such-map", 0}, 0);
+  std::size_t written = 0;
+  const auto stop_writing = Clock::now() + flood;
+  while (Clock::now() < stop_writing) {
+    wire::PlanRequestMsg msg = unknown;
+    msg.request_id = written + 1;
+    {
+      std::lock_guard lock(m);
+      seen.resize(msg.request_id + 1, 0);
+    }
+    try {
+      requests.write(msg);
+      ++written;
+    } catch (const wire::dds::Error& e) {
+      if (e.code() != wire::dds::Error::kTimeout) throw;  // pushed back: the same id again
+    }
+  }
+  const auto deadline = Clock::now() + patience;
+  while (answered.load() < written && Clock::now() < deadline)
+    std::this_thread::sleep_for(10ms);
+  done = true;
+  receiver.join();
+  std::printf("written %zu answered %zu duplicated %zu wrong %zu\n", written, answered.load(),
+              duplicated.load(), wrong.load());
+  return answered.load() == written && duplicated.load() == 0 && wrong.load() == 0 ? 0 : 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 5) {
+    std::fprintf(stderr, "usage: flood_peer DOMAIN PARTITION SECONDS PATIENCE_SECONDS\n");
+    return 2;
+  }
+  try {
+    return run(static_cast<std::uint32_t>(std::stoul(argv[1])), argv[2],
+               std::chrono::duration<double>(std::stod(argv[3])),
+               std::chrono::duration<double>(std::stod(argv[4])));
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "flood_peer: %s\n", e.what());
+    return 2;
+  }
+}
