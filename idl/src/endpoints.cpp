@@ -178,6 +178,34 @@ bool WriterOf<Msg>::wait_for_acks(std::chrono::nanoseconds timeout) const {
   return impl_->writer.wait_for_acks(timeout);
 }
 
+template <class Msg>
+std::vector<Guid> WriterOf<Msg>::matched_reader_guids() const {
+  std::vector<dds_instance_handle_t> handles(16);
+  for (;;) {
+    const dds_return_t n = dds::check(
+        dds_get_matched_subscriptions(impl_->writer.handle(), handles.data(), handles.size()),
+        "dds_get_matched_subscriptions");
+    if (static_cast<std::size_t>(n) <= handles.size()) {
+      handles.resize(static_cast<std::size_t>(n));
+      break;
+    }
+    handles.resize(static_cast<std::size_t>(n));  // more than fitted: ask again with room
+  }
+  std::vector<Guid> out;
+  out.reserve(handles.size());
+  for (const dds_instance_handle_t h : handles) {
+    // A reader that left since the list was made has no data: skipped.
+    dds_builtintopic_endpoint_t* e = dds_get_matched_subscription_data(impl_->writer.handle(), h);
+    if (e == nullptr) continue;
+    Guid g{};
+    static_assert(sizeof(g) == sizeof(e->key.v));
+    std::memcpy(g.data(), e->key.v, g.size());
+    dds_builtintopic_free_endpoint(e);
+    out.push_back(g);
+  }
+  return out;
+}
+
 // ---- ReaderOf
 // ------------------------------------------------------------------------------------
 

@@ -105,23 +105,30 @@ class Tombstones {
 constexpr std::size_t kRequestBatch = 8;
 /// Intake replies (busy, invalid, ...) that may wait for the DDS thread to write them: beyond
 /// it the request listener leaves further requests in the reader for the DDS thread, so that a
-/// flood is taken no faster than it is answered.
+/// flood is taken no faster than it is answered (unless those writes wait: see relieve_intake).
 constexpr std::size_t kMaxDeferredReplies = 256;
 
 /// Set while a thread holds the server's intake lock: a reply made then is handed to the DDS
 /// thread instead of written (see Server::Impl::send).
 thread_local bool t_replies_deferred = false;
 /// How long a reply may wait for a slow client before it is given up (see send()); while the
-/// server stops, a reply that times out once is given up at once.
+/// server stops, kStopReplyPatience.
 constexpr auto kReplyPatience = 30s;
+constexpr auto kStopReplyPatience = 1s;
 /// How long one attempt to write a reply blocks (the reply writer's max_blocking_time): between
 /// attempts the DDS thread takes what waits in the readers (see relieve_intake).
 constexpr auto kReplyWriteSlice = 20ms;
-/// Intake replies held at most, the listener's and those relieve_intake makes: beyond it, while a
-/// reply still waits, requests are taken and dropped unanswered (ServerCounters::shed). Only a
-/// client that keeps the reply writer waiting for minutes while others flood gets here; each
-/// held reply is a few hundred bytes.
+/// Intake replies waiting to be written, the listener's and those relieve_intake makes, beyond
+/// which relieve_intake takes requests and drops them unanswered (ServerCounters::shed); the
+/// batch flush_deferred is writing does not count, so up to about twice this many are held.
+/// Only a client that keeps the reply writer waiting while others flood gets here (tens of
+/// seconds at thousands of requests a second); each held reply is a few hundred bytes.
 constexpr std::size_t kMaxHeldReplies = 65'536;
+/// Request batches relieve_intake takes at most before the reply it interrupted is tried again.
+constexpr int kReliefBatches = 32;
+/// How long a reply waits for the reply writer to match a reader of its client's participant
+/// (see await_client_reader), once per participant.
+constexpr auto kReaderPatience = 500ms;
 /// Set on the DDS thread, which relieves intake while one of its replies waits.
 thread_local bool t_dds_thread = false;
 
@@ -244,8 +251,8 @@ class Server::Impl {
   /// Writes the replies intake deferred (DDS thread, not under IntakeLock).
   void flush_deferred();
   /// While a reply of the DDS thread waits for acknowledgements: takes what waits in the request,
-  /// cancel and map readers, holding the replies that makes (see write_reply).
-  void relieve_intake();
+  /// cancel and map readers, holding the replies that makes (see write_reply). Logs a failure.
+  void relieve_intake() noexcept;
   /// Takes cancels and handles them; their replies are held for flush_deferred.
   void take_cancels_held();
   std::size_t deferred_count() const;
@@ -277,6 +284,10 @@ class Server::Impl {
   /// IntakeLock the reply is queued for the DDS thread instead (flush_deferred()).
   void send(wire::PlanReplyMsg& reply);
   void write_reply(wire::PlanReplyMsg& reply);
+  /// Waits (kReaderPatience at most, once per client participant) until the reply writer has
+  /// matched a reader of `client`'s participant: a reply written before is delivered to no one.
+  /// Worker threads only.
+  void await_client_reader(const wire::Guid& client);
 
   ServerOptions options_;
   wire::Limits limits_;
@@ -336,8 +347,14 @@ class Server::Impl {
         cancelled{0}, timed_out{0}, internal{0}, reply_failures{0}, cancels{0}, duplicates{0},
         abandoned{0}, shed{0};
   } counters_;
-  // For the periodic summary (DDS thread only).
+  // Client participants (the first 12 bytes of their GUIDs) whose reply reader the reply writer
+  // has matched, and those waited for in vain (their replies are written without waiting again).
+  std::mutex readers_mutex_;
+  std::set<std::array<std::uint8_t, 12>> readers_matched_, readers_missing_;
+
+  // For the periodic summary and the shedding log (DDS thread only).
   Clock::time_point last_summary_{};
+  Clock::time_point last_shed_log_{};
   std::uint64_t served_at_last_summary_ = 0;
   std::uint64_t busy_at_last_summary_ = 0;
 };
@@ -631,7 +648,7 @@ void Server::Impl::on_requests() noexcept {
       IntakeLock intake(*this);
       for (;;) {
         if (deferred_count() >= kMaxDeferredReplies) {
-          left = true;  // the DDS thread takes the rest once it has written these
+          left = true;  // the DDS thread takes the rest as it writes these
           break;
         }
         if (!take_requests(intake_phase_.load())) break;
@@ -929,10 +946,10 @@ void Server::Impl::log_summary(Clock::time_point now) {
   const LatencyWindow::Summary lat = latency_.summary(now);
   spdlog::info(
       "{:.1f} served/s, {} busy, latency p50 {} us p99 {} us, queue {}/{}, {} running, "
-      "{} maps",
+      "{} maps, {} replies waiting, {} shed in all",
       static_cast<double>(served - served_at_last_summary_) / seconds, busy - busy_at_last_summary_,
       lat.p50_us, lat.p99_us, board_.depth(), options_.queue_capacity, board_.in_flight(),
-      maps_.size());
+      maps_.size(), deferred_count(), counters_.shed.load());
   last_summary_ = now;
   served_at_last_summary_ = served;
   busy_at_last_summary_ = busy;
@@ -970,8 +987,58 @@ void Server::Impl::send(wire::PlanReplyMsg& reply) {
   write_reply(reply);
 }
 
+void Server::Impl::await_client_reader(const wire::Guid& client) {
+  // Discovery is per endpoint: the server can hold a client's request (its writer is known here)
+  // before it has matched that client's reply reader, whose announcement may come later (a lost
+  // datagram is sent again a heartbeat later); a reliable volatile reply written meanwhile
+  // reaches no one. Seen as a first plan after wait_for_server that never got its reply.
+  using Prefix = std::array<std::uint8_t, 12>;
+  Prefix prefix;
+  std::copy_n(client.begin(), prefix.size(), prefix.begin());
+  {
+    std::lock_guard lock(readers_mutex_);
+    if (readers_matched_.contains(prefix) || readers_missing_.contains(prefix)) return;
+  }
+  const auto deadline = Clock::now() + kReaderPatience;
+  for (;;) {
+    const std::vector<wire::Guid> readers = replies_->matched_reader_guids();
+    const bool found = std::any_of(readers.begin(), readers.end(), [&](const wire::Guid& g) {
+      return std::equal(prefix.begin(), prefix.end(), g.begin());
+    });
+    const bool late = Clock::now() >= deadline;
+    if (found || late) {
+      std::lock_guard lock(readers_mutex_);
+      // Rebuilt from what is matched now, so that departed clients do not pile up.
+      if (readers_matched_.size() + readers_missing_.size() > 4096) {
+        readers_matched_.clear();
+        readers_missing_.clear();
+      }
+      if (found) {
+        readers_matched_.insert(prefix);
+      } else {
+        readers_missing_.insert(prefix);
+        spdlog::debug(
+            "reply to {}: no reader of its participant matched after {} ms; written anyway",
+            short_id(client), kReaderPatience.count());
+      }
+      return;
+    }
+    std::this_thread::sleep_for(1ms);
+  }
+}
+
 void Server::Impl::write_reply(wire::PlanReplyMsg& reply) {
   reply.server_id = options_.server_id;
+  // Workers only: the DDS thread takes every client's requests, and holding it up for one client's
+  // discovery (or for a client that left, whose reader never comes) would hold up all of them.
+  // Intake's replies come at once after the request, so they race discovery all the same; a
+  // client that gets none sends again after its timeout.
+  try {
+    if (!t_dds_thread) await_client_reader(reply.client_id);
+  } catch (const std::exception& e) {
+    spdlog::debug("reply to {}:{}: matched readers unknown: {}", short_id(reply.client_id),
+                  reply.request_id, e.what());
+  }
   struct Announce {  // after the write, and on every path out of it
     Impl* self;
     ~Announce() { self->changed(); }
@@ -987,25 +1054,26 @@ void Server::Impl::write_reply(wire::PlanReplyMsg& reply) {
   // thread waits with intake paused (the listener leaves requests once kMaxDeferredReplies wait
   // here), the request reader fills, the receive thread stops, and no acknowledgement can
   // arrive: each reply would then wait kReplyPatience, for good. Between attempts the DDS
-  // thread therefore takes what waits in the readers itself (relieve_intake). Meanwhile the
-  // listener still leaves requests in the reader while many replies wait: back-pressure on a
-  // flood, instead of lost replies.
-  const auto give_up = Clock::now() + kReplyPatience;
+  // thread therefore takes what waits in the readers itself (relieve_intake): a flood is then
+  // taken while its replies wait, and held (up to kMaxHeldReplies), rather than left to stop
+  // the receive thread.
+  const auto first = Clock::now();
+  constexpr int kAttemptsPerSecond = static_cast<int>(1'000ms / kReplyWriteSlice);
   for (int attempt = 1;; ++attempt) {
     try {
       replies_->write(reply);
-      if (attempt > 1) {
+      if (attempt > kAttemptsPerSecond) {
         spdlog::info("reply to {}:{} delivered after {} attempts", short_id(reply.client_id),
                      reply.request_id, attempt);
       }
       break;
     } catch (const wire::dds::Error& e) {
-      if (e.code() == wire::dds::Error::kTimeout && Clock::now() < give_up &&
-          !stop_requested_.load()) {
+      const auto give_up = first + (stop_requested_.load() ? kStopReplyPatience : kReplyPatience);
+      if (e.code() == wire::dds::Error::kTimeout && Clock::now() < give_up) {
         if (attempt == 1) {
           spdlog::debug("reply to {}:{} waits for acknowledgements ({}); trying again",
                         short_id(reply.client_id), reply.request_id, e.what());
-        } else if (attempt == 1'000ms / kReplyWriteSlice) {
+        } else if (attempt == kAttemptsPerSecond) {
           spdlog::warn("reply to {}:{} has waited 1 s: a client does not keep up; trying again",
                        short_id(reply.client_id), reply.request_id);
         }
@@ -1026,29 +1094,38 @@ void Server::Impl::write_reply(wire::PlanReplyMsg& reply) {
   counters_.replied.fetch_add(1);
 }
 
-void Server::Impl::relieve_intake() {
-  take_maps();
-  if (cancels_) take_cancels_held();
-  if (!requests_) return;  // stopping: the reader is gone
-  IntakeLock intake(*this);
-  const Phase phase = intake_phase_.load();
-  for (;;) {
-    if (deferred_count() < kMaxHeldReplies) {
-      if (!take_requests(phase)) return;
-      continue;
+void Server::Impl::relieve_intake() noexcept {
+  try {
+    take_maps();
+    take_cancels_held();
+    if (!requests_) return;  // stopping: the reader is gone
+    IntakeLock intake(*this);
+    const Phase phase = intake_phase_.load();
+    for (int batch = 0; batch < kReliefBatches; ++batch) {
+      if (deferred_count() < kMaxHeldReplies) {
+        if (!take_requests(phase)) return;
+        continue;
+      }
+      // No room left to hold a reply: take and drop, so that the receive thread stays free.
+      request_batch_.clear();
+      const std::size_t n = requests_->take(request_batch_, kRequestBatch);
+      request_batch_.clear();
+      if (n == 0) return;
+      counters_.received.fetch_add(n);
+      counters_.shed.fetch_add(n);
+      const auto now = Clock::now();
+      if (now - last_shed_log_ >= 1s) {
+        last_shed_log_ = now;
+        spdlog::error(
+            "{} replies wait for a client that does not take them: requests are dropped "
+            "unanswered until they can be written ({} so far)",
+            kMaxHeldReplies, counters_.shed.load());
+      }
     }
-    // No room left to hold a reply: take and drop, so that the receive thread stays free.
-    request_batch_.clear();
-    const std::size_t n = requests_->take(request_batch_, kRequestBatch);
-    request_batch_.clear();
-    if (n == 0) return;
-    counters_.received.fetch_add(n);
-    if (counters_.shed.fetch_add(n) == 0) {
-      spdlog::error(
-          "{} replies wait for a client that does not take them: requests are dropped "
-          "unanswered until they can be written (counted as shed)",
-          kMaxHeldReplies);
-    }
+  } catch (const std::exception& e) {
+    spdlog::error("taking requests while a reply waits: {}", e.what());
+  } catch (...) {
+    spdlog::error("taking requests while a reply waits: unknown exception");
   }
 }
 

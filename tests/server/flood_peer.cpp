@@ -7,9 +7,10 @@
 //
 //   flood_peer DOMAIN PARTITION SECONDS PATIENCE_SECONDS
 //
-// Prints "written N answered M duplicated D wrong W" and exits 0 when every request written was
-// answered once with unknown_map within PATIENCE_SECONDS of the last write, else 1 (2: bad usage
-// or no server).
+// Prints "flooding" once 300 requests are written, then "written N answered M duplicated D wrong
+// W" and exits 0 when every request written was
+// answered once with unknown_map within PATIENCE_SECONDS of the last write and at least 300 were
+// written, else 1 (2: bad usage or no server).
 
 #include <atomic>
 #include <chrono>
@@ -31,6 +32,9 @@ namespace {
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
 namespace wire = rstar::wire;
+
+/// Requests written when "flooding" is printed.
+constexpr std::size_t kFlooding = 300;
 
 int run(std::uint32_t domain, const std::string& partition, std::chrono::duration<double> flood,
         std::chrono::duration<double> patience) {
@@ -88,7 +92,10 @@ int run(std::uint32_t domain, const std::string& partition, std::chrono::duratio
     }
     try {
       requests.write(msg);
-      ++written;
+      if (++written == kFlooding) {
+        std::printf("flooding\n");  // the test waits for this line
+        std::fflush(stdout);
+      }
     } catch (const wire::dds::Error& e) {
       if (e.code() != wire::dds::Error::kTimeout) throw;  // pushed back: the same id again
     }
@@ -96,11 +103,13 @@ int run(std::uint32_t domain, const std::string& partition, std::chrono::duratio
   const auto deadline = Clock::now() + patience;
   while (answered.load() < written && Clock::now() < deadline)
     std::this_thread::sleep_for(10ms);
+  std::this_thread::sleep_for(500ms);  // a second copy of a reply would arrive by now
   done = true;
   receiver.join();
   std::printf("written %zu answered %zu duplicated %zu wrong %zu\n", written, answered.load(),
               duplicated.load(), wrong.load());
-  return answered.load() == written && duplicated.load() == 0 && wrong.load() == 0 ? 0 : 1;
+  const bool all = answered.load() == written && duplicated.load() == 0 && wrong.load() == 0;
+  return all && written >= kFlooding ? 0 : 1;
 }
 
 }  // namespace

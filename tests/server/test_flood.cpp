@@ -17,6 +17,7 @@
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -315,7 +316,13 @@ TEST(Flood, AClientThatStopsTakingItsRepliesDoesNotWedgeTheServer) {
                       .stdout_to = std::filesystem::path(testing::TempDir()) /
                                    ("flood_peer." + std::to_string(::getpid()) + ".out")});
   ASSERT_TRUE(flood.started()) << flood.error();
-  std::this_thread::sleep_for(4s);
+  // Once B has written 300 requests (it has matched the server and its requests pile up behind
+  // A's replies), the rest of its 3 s.
+  const auto b_start = Clock::now();
+  while (flood.out().find("flooding") == std::string::npos && Clock::now() - b_start < kPatience)
+    std::this_thread::sleep_for(10ms);
+  ASSERT_NE(flood.out().find("flooding"), std::string::npos) << "the second client did not flood";
+  std::this_thread::sleep_for(3s);
 
   // A takes again: every request it wrote is answered, once.
   std::vector<std::uint8_t> seen(written + 1, 0);
@@ -326,7 +333,9 @@ TEST(Flood, AClientThatStopsTakingItsRepliesDoesNotWedgeTheServer) {
     waitset.attach(replies.condition(), 1);
     std::vector<wire::Received<wire::PlanReplyMsg>> got;
     const auto deadline = taking + kPatience;
-    while (answered < written && Clock::now() < deadline) {
+    std::optional<Clock::time_point> all_at;  // then 0.5 s more, for a second copy of a reply
+    while (Clock::now() < deadline && (!all_at || Clock::now() - *all_at < 500ms)) {
+      if (!all_at && answered == written) all_at = Clock::now();
       got.clear();
       if (replies.take(got, 256) == 0) {
         waitset.wait(50ms);
@@ -344,7 +353,8 @@ TEST(Flood, AClientThatStopsTakingItsRepliesDoesNotWedgeTheServer) {
       }
     }
   }
-  const double drain_s = std::chrono::duration<double>(Clock::now() - taking).count();
+  const double drain_s = std::chrono::duration<double>(Clock::now() - taking).count() -
+                         (answered == written ? 0.5 : 0);
   EXPECT_EQ(answered, written) << "the server stopped answering A after " << answered;
   EXPECT_EQ(duplicated, 0u);
   EXPECT_EQ(wrong, 0u);
@@ -362,9 +372,10 @@ TEST(Flood, AClientThatStopsTakingItsRepliesDoesNotWedgeTheServer) {
   ASSERT_TRUE(again.has_value()) << "no reply to the well-behaved client";
   EXPECT_EQ(again->status, StatusCode::ok) << again->message;
 
-  std::string b_said = flood.out();
+  std::string b_said = flood.out();  // "flooding\nwritten N answered M ...\n": the last line
   while (!b_said.empty() && b_said.back() == '\n')
     b_said.pop_back();
+  if (const auto nl = b_said.rfind('\n'); nl != std::string::npos) b_said.erase(0, nl + 1);
   std::printf(
       "stalled client A: %zu requests written before DDS pushed back, all %zu answered %.2f s "
       "after it took again; second client B: %s; well-behaved client then served in %.1f ms\n",

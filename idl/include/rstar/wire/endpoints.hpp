@@ -115,6 +115,9 @@ class WriterOf {
   /// Waits until every reader matched now has acknowledged every message written so far (all
   /// topics are reliable); false on timeout. Throws dds::Error when DDS fails otherwise.
   bool wait_for_acks(std::chrono::nanoseconds timeout) const;
+  /// The GUIDs of the readers matched now (their first 12 bytes name their participant, as a
+  /// client id's do).
+  std::vector<Guid> matched_reader_guids() const;
 
  private:
   struct Impl;

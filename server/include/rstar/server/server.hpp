@@ -2,8 +2,10 @@
 // The planning service: takes PlanRequests over DDS, validates each one, queues it, plans it on a
 // pool of workers (one core::Engine each) and answers every request received with exactly one
 // PlanReply (a request that arrives again while the first copy is queued or running is that same
-// request: it is not planned or answered twice). Publishes its ServerStatus (health, load and
-// limits) every status period.
+// request: it is not planned or answered twice), unless a client that does not take its replies
+// holds every reply back while others keep sending, past 65,536 waiting replies (then requests are
+// shed: ServerCounters::shed). Publishes its ServerStatus (health, load and limits) every status
+// period.
 //
 // Plain C++: nothing here names a DDS type, so tests and the binary's main() need no Cyclone
 // header.
@@ -64,7 +66,7 @@ struct ServerOptions {
 /// Totals since start(); the gauges (queue_depth, in_flight, clients) are as of the call. Every
 /// request received is, in the end, exactly one of: served, rejected, dropped from the queue
 /// (cancelled, expired or shutting down while queued), each with one reply; or a duplicate of one
-/// held (same client and request id queued or running), with none.
+/// held (same client and request id queued or running), or shed, with none.
 struct ServerCounters {
   std::uint64_t received = 0;  ///< requests taken from DDS (including malformed ones)
   std::uint64_t replied = 0;   ///< replies handed to DDS (including failed writes)
