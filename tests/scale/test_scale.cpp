@@ -379,7 +379,10 @@ TEST(Scale, AClientKilledMidRunLeavesNothingBehindOnTheServer) {
   const std::string id = server_id("orphans");
   const auto server = start_server(kDomain, partition, id, 1);
   // A real rstar-client load with far more in flight than the one worker plans (A* across a
-  // 3001² grid), on the 2 s lease: its queue is long when it dies.
+  // 3001² grid), on the 2 s lease: its queue is long when it dies. Its requests' deadline is
+  // the server's longest (60 s): with the default 5 s, a queue whose requests are all older
+  // than 3 s (a slow build, whose load client waits for replies with its window full) expires
+  // within the lease, and nothing is left to drop (seen once under ASan).
   ChildProcess load({.argv = {RSTAR_CLIENT_BINARY,
                               "load",
                               "--domain",
@@ -399,6 +402,8 @@ TEST(Scale, AClientKilledMidRunLeavesNothingBehindOnTheServer) {
                               "48",
                               "-d",
                               "120",
+                              "--timeout-ms",
+                              "60000",
                               "-q",
                               "--server-wait-ms",
                               "120000"},
