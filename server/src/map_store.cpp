@@ -15,10 +15,21 @@ MapStore::Update MapStore::apply(const wire::Received<wire::MapMsg>& sample) {
   const wire::MapMsg& msg = sample.msg;
   Update u;
   if (!sample.alive) {
-    if (maps_.erase(msg.map_id) == 0) return u;
+    const auto it = maps_.find(msg.map_id);
+    if (it == maps_.end()) return u;
+    if (it->second.grid) --grids_;
+    maps_.erase(it);
     count_.store(maps_.size(), std::memory_order_relaxed);
     u.kind = Update::Kind::removed;
     u.message = "map '" + msg.map_id + "' withdrawn";
+    return u;
+  }
+  const auto old = maps_.find(msg.map_id);
+  const bool replacing = old != maps_.end();
+  if (!replacing && maps_.size() >= kMaxIds) {
+    u.kind = Update::Kind::refused;
+    u.message = "map " + versioned(msg.map_id, msg.version) + " refused: this server remembers " +
+                std::to_string(kMaxIds) + " map ids at most; withdraw maps first";
     return u;
   }
   Entry entry;
@@ -27,15 +38,17 @@ MapStore::Update MapStore::apply(const wire::Received<wire::MapMsg>& sample) {
     entry.refused = sample.problem.message;
   } else if (msg.version == 0) {
     entry.refused = "version 0 is not a version (maps start at 1)";
+  } else if (grids_ >= kMaxMaps && !(replacing && old->second.grid)) {
+    entry.refused = "this server holds " + std::to_string(kMaxMaps) +
+                    " maps, its most; withdraw one (Client::withdraw_map) to make room";
   } else if (auto grid = wire::to_grid(msg.grid, limits_); !grid) {
     entry.refused =
         std::string(wire::to_string(grid.problem().code)) + ": " + grid.problem().message;
   } else {
     entry.grid = std::make_shared<const core::Grid>(std::move(grid).value());
   }
-  const auto old = maps_.find(msg.map_id);
-  const bool replacing = old != maps_.end();
   const std::uint32_t old_version = replacing ? old->second.version : 0;
+  const bool had_grid = replacing && old->second.grid;
   if (entry.grid) {
     u.kind = replacing ? Update::Kind::replaced : Update::Kind::stored;
     u.message = "map " + versioned(msg.map_id, msg.version) + " (" +
@@ -46,6 +59,8 @@ MapStore::Update MapStore::apply(const wire::Received<wire::MapMsg>& sample) {
     u.kind = Update::Kind::refused;
     u.message = "map " + versioned(msg.map_id, msg.version) + " refused: " + entry.refused;
   }
+  grids_ += (entry.grid ? 1 : 0);
+  grids_ -= (had_grid ? 1 : 0);
   maps_.insert_or_assign(msg.map_id, std::move(entry));
   count_.store(maps_.size(), std::memory_order_relaxed);
   return u;

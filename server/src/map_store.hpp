@@ -20,6 +20,12 @@ namespace rstar::server {
 
 class MapStore {
  public:
+  /// Grids held at most: a map with a new id beyond them is refused (withdrawing one makes room).
+  static constexpr std::size_t kMaxMaps = 64;
+  /// Ids remembered at most, refused ones included (those say why a request found no grid);
+  /// beyond, a new id is refused without being remembered.
+  static constexpr std::size_t kMaxIds = 1024;
+
   explicit MapStore(wire::Limits limits) : limits_(limits) {}
 
   /// What happened to a sample, for the log.
@@ -47,6 +53,7 @@ class MapStore {
   };
   wire::Limits limits_;
   std::map<std::string, Entry> maps_;
+  std::size_t grids_ = 0;  ///< entries of maps_ with a grid
   std::atomic<std::size_t> count_{0};
 };
 

@@ -378,7 +378,15 @@ void Server::Impl::start() {
   reply_where.qos->reliable(kReplyWriteSlice);
   replies_.emplace(*participant_, reply_where);
   status_.emplace(*participant_, where);
-  map_reader_.emplace(*participant_, where);
+  // The map reader takes any number of map ids (MapStore holds 64 grids and refuses the rest):
+  // with the topic's 64-instance limit, a 65th map id from clients that keep theirs registered
+  // is a sample the reader cannot store, which Cyclone retries on its receive thread for as long
+  // as the reader is full, and the server stops hearing anything (80 maps from two clients did
+  // it). 64 samples at a time still wait for the taking.
+  wire::EndpointOptions map_where = where;
+  map_where.qos = wire::qos::map();
+  map_where.qos->resource_limits(64, -1, 1);
+  map_reader_.emplace(*participant_, map_where);
   cancels_.emplace(*participant_, where);
   // Requests are read on the configured partitions (a client that chose no server reaches every
   // server there) and on this server's own, where a client that chose it reaches it alone.

@@ -38,7 +38,7 @@ using test::kPatience;
 using test::TestClient;
 using wire::StatusCode;
 
-constexpr std::uint32_t kDomain = 170;  // test_flood uses 170..171
+constexpr std::uint32_t kDomain = 170;  // test_flood uses 170..172
 
 std::size_t flood_size() {
   if (const char* v = std::getenv("RSTAR_FLOOD_REQUESTS")) return std::stoul(v);
@@ -380,6 +380,58 @@ TEST(Flood, AClientThatStopsTakingItsRepliesDoesNotWedgeTheServer) {
       "stalled client A: %zu requests written before DDS pushed back, all %zu answered %.2f s "
       "after it took again; second client B: %s; well-behaved client then served in %.1f ms\n",
       written, answered, drain_s, b_said.c_str(), polite_ms);
+  EXPECT_EQ(server.stop().code, 0);
+}
+
+// Maps from several clients: with the topic's 64-instance limit on the server's map reader, and
+// each client's writer keeping its maps registered, a sample of a 65th map was one the reader
+// could not store, which Cyclone retries on the receive thread for as long as the reader is
+// full: the server heard nothing more. Now the reader takes any number and the server holds 64
+// grids, refusing the rest by name.
+TEST(Flood, MapsFromSeveralClientsBeyondTheMapLimitDoNotStopTheServer) {
+  constexpr std::uint32_t kMapDomain = kDomain + 2;
+  const std::string partition = test::unique_partition();
+  ChildProcess server(
+      {.argv = {RSTAR_SERVER_BINARY, "--domain", std::to_string(kMapDomain), "--partition",
+                partition, "--workers", "1", "--log-level", "warn"}});
+  ASSERT_GT(server.pid(), 0) << server.error();
+  TestClient a(kMapDomain, partition), b(kMapDomain, partition);
+  ASSERT_TRUE(a.connect());
+  ASSERT_TRUE(b.connect());
+  const wire::OccupancyGridMsg occupancy = wire::to_occupancy(test::small_grid());
+  for (int i = 0; i < 40; ++i) {
+    a.publish({"a-" + std::to_string(i), 1, occupancy});
+    b.publish({"b-" + std::to_string(i), 1, occupancy});
+  }
+  // A request by inline grid, then one by reference: each is answered (ok, or unknown_map for
+  // a map the server could not hold), neither lost.
+  a.send(test::quick_request(1));
+  const auto inline_reply = a.reply_to(1);
+  ASSERT_TRUE(inline_reply.has_value()) << "the server stopped answering after 80 maps";
+  EXPECT_EQ(inline_reply->status, StatusCode::ok) << inline_reply->message;
+  core::Query q;
+  q.start = {2, 2};
+  q.goal = {29, 3};
+  q.algorithm = core::Algorithm::astar;
+  // Every map by reference: the server holds 64 grids, and names its limit for the others.
+  int ok = 0, refused = 0;
+  std::uint64_t id = 2;
+  for (const char* who : {"a-", "b-"}) {
+    for (int i = 0; i < 40; ++i, ++id) {
+      b.send(wire::to_request(q, wire::MapRefMsg{who + std::to_string(i), 0}, id));
+      const auto r = b.reply_to(id);
+      ASSERT_TRUE(r.has_value()) << "no reply for map " << who << i;
+      if (r->status == StatusCode::ok) {
+        ++ok;
+      } else {
+        EXPECT_EQ(r->status, StatusCode::unknown_map);
+        EXPECT_THAT(r->message, ::testing::HasSubstr("holds 64 maps")) << r->message;
+        ++refused;
+      }
+    }
+  }
+  EXPECT_EQ(ok, 64);
+  EXPECT_EQ(refused, 16);
   EXPECT_EQ(server.stop().code, 0);
 }
 

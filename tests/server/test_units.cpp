@@ -356,6 +356,31 @@ TEST(MapStore, HoldsTheNewestVersionAndSaysWhatItHolds) {
   EXPECT_THAT(store.describe_miss({"lab", 0}), HasSubstr("holds no maps"));
 }
 
+TEST(MapStore, HoldsAtMostItsLimitOfGridsAndRemembersAtMostItsLimitOfIds) {
+  MapStore store(wire::Limits{1000, 100});
+  for (std::size_t i = 0; i < MapStore::kMaxMaps; ++i)
+    ASSERT_EQ(store.apply(map_sample("m" + std::to_string(i), 1, 4)).kind,
+              MapStore::Update::Kind::stored);
+  // One more id: refused, by name; a new version of one held still replaces it.
+  const auto over = store.apply(map_sample("extra", 1, 4));
+  EXPECT_EQ(over.kind, MapStore::Update::Kind::refused);
+  EXPECT_THAT(store.describe_miss({"extra", 0}), HasSubstr("holds 64 maps"));
+  EXPECT_EQ(store.apply(map_sample("m0", 2, 5)).kind, MapStore::Update::Kind::replaced);
+  // Withdrawing one makes room for a new one (the refused id included).
+  EXPECT_EQ(store.apply(map_sample("m1", 0, 1, false)).kind, MapStore::Update::Kind::removed);
+  EXPECT_EQ(store.apply(map_sample("extra", 2, 4)).kind, MapStore::Update::Kind::replaced);
+  EXPECT_NE(store.find({"extra", 0}), nullptr);
+  EXPECT_EQ(store.apply(map_sample("m1", 1, 4)).kind, MapStore::Update::Kind::refused);
+  // Ids, refused ones included, stop at kMaxIds: then a new id is not remembered.
+  for (std::size_t i = store.size(); i < MapStore::kMaxIds; ++i)
+    store.apply(map_sample("r" + std::to_string(i), 1, 4));
+  EXPECT_EQ(store.size(), MapStore::kMaxIds);
+  const auto forgotten = store.apply(map_sample("one-too-many", 1, 4));
+  EXPECT_EQ(forgotten.kind, MapStore::Update::Kind::refused);
+  EXPECT_THAT(forgotten.message, HasSubstr("remembers 1024 map ids"));
+  EXPECT_EQ(store.size(), MapStore::kMaxIds);
+}
+
 // ---- The command line -------------------------------------------------------------------------
 
 /// Sets environment variables for one test and restores them after.

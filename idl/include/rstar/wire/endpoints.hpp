@@ -42,7 +42,8 @@ dds::Qos plan_reply();
 /// Reliable, keep-all, volatile, at most 64 samples held.
 dds::Qos cancel();
 /// Reliable, transient-local, keep-last 1 per map id: a server that starts late receives the
-/// newest version of every map still published; at most 64 maps held.
+/// newest version of every map still published; at most 64 maps held (a server's reader lifts
+/// the instance limit and its MapStore holds 64 grids instead: rstar-server's server.cpp says why).
 dds::Qos map();
 /// Reliable, transient-local, keep-last 1 per server id, automatic liveliness with a 3 s lease:
 /// a client that starts late sees every running server at once, and a server that dies goes
