@@ -33,6 +33,20 @@ dds::Qos server_status() {
 
 namespace {
 
+/// The instance handles of what `entity` is matched with now, from `list`
+/// (dds_get_matched_publications or dds_get_matched_subscriptions).
+std::vector<dds_instance_handle_t> matched_handles(
+    dds_entity_t entity, dds_return_t (*list)(dds_entity_t, dds_instance_handle_t*, size_t),
+    const char* what) {
+  std::vector<dds_instance_handle_t> handles(16);
+  for (;;) {
+    const dds_return_t n = dds::check(list(entity, handles.data(), handles.size()), what);
+    const bool fitted = static_cast<std::size_t>(n) <= handles.size();
+    handles.resize(static_cast<std::size_t>(n));
+    if (fitted) return handles;  // else more than fitted: ask again with room
+  }
+}
+
 /// Each message's C type, topic and default QoS.
 template <class Msg>
 struct WireOf;
@@ -180,17 +194,8 @@ bool WriterOf<Msg>::wait_for_acks(std::chrono::nanoseconds timeout) const {
 
 template <class Msg>
 std::vector<Guid> WriterOf<Msg>::matched_reader_guids() const {
-  std::vector<dds_instance_handle_t> handles(16);
-  for (;;) {
-    const dds_return_t n = dds::check(
-        dds_get_matched_subscriptions(impl_->writer.handle(), handles.data(), handles.size()),
-        "dds_get_matched_subscriptions");
-    if (static_cast<std::size_t>(n) <= handles.size()) {
-      handles.resize(static_cast<std::size_t>(n));
-      break;
-    }
-    handles.resize(static_cast<std::size_t>(n));  // more than fitted: ask again with room
-  }
+  const std::vector<dds_instance_handle_t> handles = matched_handles(
+      impl_->writer.handle(), dds_get_matched_subscriptions, "dds_get_matched_subscriptions");
   std::vector<Guid> out;
   out.reserve(handles.size());
   for (const dds_instance_handle_t h : handles) {
@@ -317,17 +322,9 @@ std::uint32_t ReaderOf<Msg>::matched() const {
 
 template <class Msg>
 std::vector<std::uint64_t> ReaderOf<Msg>::matched_writers() const {
-  std::vector<dds_instance_handle_t> handles(16);
-  for (;;) {
-    const dds_return_t n = dds::check(
-        dds_get_matched_publications(impl_->reader.handle(), handles.data(), handles.size()),
-        "dds_get_matched_publications");
-    if (static_cast<std::size_t>(n) <= handles.size()) {
-      handles.resize(static_cast<std::size_t>(n));
-      return {handles.begin(), handles.end()};
-    }
-    handles.resize(static_cast<std::size_t>(n));  // more than fitted: ask again with room
-  }
+  const std::vector<dds_instance_handle_t> handles = matched_handles(
+      impl_->reader.handle(), dds_get_matched_publications, "dds_get_matched_publications");
+  return {handles.begin(), handles.end()};
 }
 
 template <class Msg>

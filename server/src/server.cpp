@@ -1016,7 +1016,8 @@ void Server::Impl::await_client_reader(const wire::Guid& client) {
     const bool late = Clock::now() >= deadline;
     if (found || late) {
       std::lock_guard lock(readers_mutex_);
-      // Rebuilt from what is matched now, so that departed clients do not pile up.
+      // Forgotten past 4096, so that departed clients do not pile up (those still here are
+      // looked up again at their next reply).
       if (readers_matched_.size() + readers_missing_.size() > 4096) {
         readers_matched_.clear();
         readers_missing_.clear();

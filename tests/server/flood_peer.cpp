@@ -22,6 +22,7 @@
 #include <thread>
 #include <vector>
 
+#include "raw_client.hpp"
 #include "rstar/core/planner.hpp"
 #include "rstar/wire/convert.hpp"
 #include "rstar/wire/dds.hpp"
@@ -38,45 +39,26 @@ constexpr std::size_t kFlooding = 300;
 
 int run(std::uint32_t domain, const std::string& partition, std::chrono::duration<double> flood,
         std::chrono::duration<double> patience) {
-  wire::dds::Participant participant(domain);
-  wire::EndpointOptions where;
-  where.partitions = {partition};
-  wire::RequestWriter requests(participant, where);
-  wire::EndpointOptions mine = where;
-  mine.client_id = requests.guid();
-  wire::ReplyReader replies(participant, mine);
-  if (!requests.wait_for_readers(1, 30s) || !replies.wait_for_writers(1, 30s)) {
+  rstar::server::test::RawClient client(domain, partition);
+  if (!client.connect(30s)) {
     std::fprintf(stderr, "flood_peer: no server on domain %u partition %s\n", domain,
                  partition.c_str());
     return 2;
   }
 
   std::mutex m;
-  std::vector<std::uint8_t> seen;  // by request id; grown by the writer before each write
-  std::atomic<std::size_t> answered{0}, duplicated{0}, wrong{0};
+  rstar::server::test::ReplyTally tally;  // under m: grown by the writer before each write
+  auto answered = [&] {
+    std::lock_guard lock(m);
+    return tally.answered;
+  };
   std::atomic<bool> done{false};
   std::thread receiver([&] {
-    wire::dds::WaitSet waitset(participant);
-    waitset.attach(replies.condition(), 1);
-    std::vector<wire::Received<wire::PlanReplyMsg>> got;
-    while (!done.load()) {
-      got.clear();
-      if (replies.take(got, 256) == 0) {
-        waitset.wait(50ms);
-        continue;
-      }
-      std::lock_guard lock(m);
-      for (const auto& r : got) {
-        const std::uint64_t id = r.msg.request_id;
-        if (id == 0 || id >= seen.size() || r.msg.status != wire::StatusCode::unknown_map) {
-          ++wrong;
-        } else if (seen[id]++ > 0) {
-          ++duplicated;
-        } else {
-          ++answered;
-        }
-      }
-    }
+    client.take_replies([&] { return done.load(); },
+                        [&](const wire::PlanReplyMsg& r) {
+                          std::lock_guard lock(m);
+                          tally.count(r, wire::StatusCode::unknown_map);
+                        });
   });
 
   const wire::PlanRequestMsg unknown =
@@ -88,10 +70,10 @@ int run(std::uint32_t domain, const std::string& partition, std::chrono::duratio
     msg.request_id = written + 1;
     {
       std::lock_guard lock(m);
-      seen.resize(msg.request_id + 1, 0);
+      tally.expect(msg.request_id);
     }
     try {
-      requests.write(msg);
+      client.requests().write(msg);
       if (++written == kFlooding) {
         std::printf("flooding\n");  // the test waits for this line
         std::fflush(stdout);
@@ -101,14 +83,14 @@ int run(std::uint32_t domain, const std::string& partition, std::chrono::duratio
     }
   }
   const auto deadline = Clock::now() + patience;
-  while (answered.load() < written && Clock::now() < deadline)
+  while (answered() < written && Clock::now() < deadline)
     std::this_thread::sleep_for(10ms);
   std::this_thread::sleep_for(500ms);  // a second copy of a reply would arrive by now
   done = true;
   receiver.join();
-  std::printf("written %zu answered %zu duplicated %zu wrong %zu\n", written, answered.load(),
-              duplicated.load(), wrong.load());
-  const bool all = answered.load() == written && duplicated.load() == 0 && wrong.load() == 0;
+  std::printf("written %zu answered %zu duplicated %zu wrong %zu\n", written, tally.answered,
+              tally.duplicated, tally.wrong);
+  const bool all = tally.answered == written && tally.duplicated == 0 && tally.wrong == 0;
   return all && written >= kFlooding ? 0 : 1;
 }
 

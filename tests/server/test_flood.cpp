@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "child_process.hpp"
+#include "raw_client.hpp"
 #include "rstar/wire/convert.hpp"
 #include "rstar/wire/endpoints.hpp"
 #include "server_test_util.hpp"
@@ -118,15 +119,8 @@ TEST(Flood, EveryHostileRequestIsRefusedWhileAWellBehavedClientIsServedAndMemory
                                 "--max-cells", "1000000", "--log-level", "warn"}});
   ASSERT_GT(server.pid(), 0) << server.error();
 
-  wire::dds::Participant participant(kDomain);
-  wire::EndpointOptions where;
-  where.partitions = {partition};
-  wire::RequestWriter requests(participant, where);
-  wire::EndpointOptions mine = where;
-  mine.client_id = requests.guid();
-  wire::ReplyReader replies(participant, mine);
-  ASSERT_TRUE(requests.wait_for_readers(1, kPatience));
-  ASSERT_TRUE(replies.wait_for_writers(1, kPatience));
+  test::RawClient flooder(kDomain, partition);
+  ASSERT_TRUE(flooder.connect(kPatience));
   TestClient polite(kDomain, partition);
   ASSERT_TRUE(polite.connect());
 
@@ -140,31 +134,22 @@ TEST(Flood, EveryHostileRequestIsRefusedWhileAWellBehavedClientIsServedAndMemory
   std::atomic<std::size_t> replied{0};
   std::atomic<bool> done{false};
   std::thread receiver([&] {
-    wire::dds::WaitSet waitset(participant);
-    waitset.attach(replies.condition(), 1);
-    std::vector<wire::Received<wire::PlanReplyMsg>> got;
-    while (!done.load()) {
-      got.clear();
-      if (replies.take(got, 256) == 0) {
-        waitset.wait(50ms);
-        continue;
-      }
-      std::lock_guard lock(m);
-      for (const auto& r : got) {
-        const std::uint64_t id = r.msg.request_id;
-        if (id == 0 || id > total) {
-          wrong["reply to an id never sent"]++;
-          continue;
-        }
-        ++replies_per_request[id];
-        const StatusCode expected = kinds[(id - 1) % kinds.size()].expected;
-        if (r.msg.status != expected) {
-          wrong[std::string(wire::to_string(expected)) + " -> " +
-                std::string(wire::to_string(r.msg.status)) + ": " + r.msg.message]++;
-        }
-        ++replied;
-      }
-    }
+    flooder.take_replies([&] { return done.load(); },
+                         [&](const wire::PlanReplyMsg& r) {
+                           std::lock_guard lock(m);
+                           const std::uint64_t id = r.request_id;
+                           if (id == 0 || id > total) {
+                             wrong["reply to an id never sent"]++;
+                             return;
+                           }
+                           ++replies_per_request[id];
+                           const StatusCode expected = kinds[(id - 1) % kinds.size()].expected;
+                           if (r.status != expected) {
+                             wrong[std::string(wire::to_string(expected)) + " -> " +
+                                   std::string(wire::to_string(r.status)) + ": " + r.message]++;
+                           }
+                           ++replied;
+                         });
   });
 
   // The well-behaved client plans one request at a time throughout the flood.
@@ -195,7 +180,7 @@ TEST(Flood, EveryHostileRequestIsRefusedWhileAWellBehavedClientIsServedAndMemory
     msg.request_id = i;
     for (;;) {
       try {
-        requests.write(msg);
+        flooder.requests().write(msg);
         break;
       } catch (const wire::dds::Error& e) {
         // The server's reader is full: DDS pushes back (nothing is dropped); try again.
@@ -275,15 +260,8 @@ TEST(Flood, AClientThatStopsTakingItsRepliesDoesNotWedgeTheServer) {
                 partition, "--workers", "1", "--queue", "64", "--log-level", "warn"}});
   ASSERT_GT(server.pid(), 0) << server.error();
 
-  wire::dds::Participant participant(kStallDomain);
-  wire::EndpointOptions where;
-  where.partitions = {partition};
-  wire::RequestWriter requests(participant, where);
-  wire::EndpointOptions mine = where;
-  mine.client_id = requests.guid();
-  wire::ReplyReader replies(participant, mine);
-  ASSERT_TRUE(requests.wait_for_readers(1, kPatience));
-  ASSERT_TRUE(replies.wait_for_writers(1, kPatience));
+  test::RawClient stalled(kStallDomain, partition);
+  ASSERT_TRUE(stalled.connect(kPatience));
   TestClient polite(kStallDomain, partition);
   ASSERT_TRUE(polite.connect());
   polite.send(test::quick_request(1));
@@ -301,7 +279,7 @@ TEST(Flood, AClientThatStopsTakingItsRepliesDoesNotWedgeTheServer) {
     wire::PlanRequestMsg msg = unknown;
     msg.request_id = written + 1;
     try {
-      requests.write(msg);
+      stalled.requests().write(msg);
       ++written;
     } catch (const wire::dds::Error& e) {
       ASSERT_EQ(e.code(), wire::dds::Error::kTimeout) << e.what();
@@ -325,39 +303,23 @@ TEST(Flood, AClientThatStopsTakingItsRepliesDoesNotWedgeTheServer) {
   std::this_thread::sleep_for(3s);
 
   // A takes again: every request it wrote is answered, once.
-  std::vector<std::uint8_t> seen(written + 1, 0);
-  std::size_t answered = 0, duplicated = 0, wrong = 0;
+  test::ReplyTally tally;
+  tally.expect(written);
   const auto taking = Clock::now();
-  {
-    wire::dds::WaitSet waitset(participant);
-    waitset.attach(replies.condition(), 1);
-    std::vector<wire::Received<wire::PlanReplyMsg>> got;
-    const auto deadline = taking + kPatience;
-    std::optional<Clock::time_point> all_at;  // then 0.5 s more, for a second copy of a reply
-    while (Clock::now() < deadline && (!all_at || Clock::now() - *all_at < 500ms)) {
-      if (!all_at && answered == written) all_at = Clock::now();
-      got.clear();
-      if (replies.take(got, 256) == 0) {
-        waitset.wait(50ms);
-        continue;
-      }
-      for (const auto& r : got) {
-        const std::uint64_t id = r.msg.request_id;
-        if (id == 0 || id > written || r.msg.status != StatusCode::unknown_map) {
-          ++wrong;
-        } else if (seen[id]++ > 0) {
-          ++duplicated;
-        } else {
-          ++answered;
-        }
-      }
-    }
-  }
+  const auto deadline = taking + kPatience;
+  std::optional<Clock::time_point> all_at;  // then 0.5 s more, for a second copy of a reply
+  stalled.take_replies(
+      [&] {
+        const auto now = Clock::now();
+        if (!all_at && tally.answered == written) all_at = now;
+        return now >= deadline || (all_at && now - *all_at >= 500ms);
+      },
+      [&](const wire::PlanReplyMsg& r) { tally.count(r, StatusCode::unknown_map); });
   const double drain_s = std::chrono::duration<double>(Clock::now() - taking).count() -
-                         (answered == written ? 0.5 : 0);
-  EXPECT_EQ(answered, written) << "the server stopped answering A after " << answered;
-  EXPECT_EQ(duplicated, 0u);
-  EXPECT_EQ(wrong, 0u);
+                         (tally.answered == written ? 0.5 : 0);
+  EXPECT_EQ(tally.answered, written) << "the server stopped answering A after " << tally.answered;
+  EXPECT_EQ(tally.duplicated, 0u);
+  EXPECT_EQ(tally.wrong, 0u);
 
   // B got every reply it was owed.
   const auto b = flood.wait_for(kPatience + 10s);
@@ -379,7 +341,7 @@ TEST(Flood, AClientThatStopsTakingItsRepliesDoesNotWedgeTheServer) {
   std::printf(
       "stalled client A: %zu requests written before DDS pushed back, all %zu answered %.2f s "
       "after it took again; second client B: %s; well-behaved client then served in %.1f ms\n",
-      written, answered, drain_s, b_said.c_str(), polite_ms);
+      written, tally.answered, drain_s, b_said.c_str(), polite_ms);
   EXPECT_EQ(server.stop().code, 0);
 }
 
