@@ -62,6 +62,11 @@ class TestClient {
   }
   void cancel(std::uint64_t request_id) { cancels_.write(wire::CancelMsg{id(), request_id}); }
   void publish(const wire::MapMsg& map) { maps_.write(map); }
+  /// Waits until the matched servers' map readers have every map published so far: a request
+  /// sent after it finds them (the server takes the maps that arrived before a request first).
+  bool maps_delivered() {
+    return maps_.wait_for_readers(1, kPatience) && maps_.wait_for_acks(kPatience);
+  }
   void withdraw(const std::string& map_id) {
     wire::MapMsg key;
     key.map_id = map_id;

@@ -365,6 +365,10 @@ TEST(Flood, MapsFromSeveralClientsBeyondTheMapLimitDoNotStopTheServer) {
     a.publish({"a-" + std::to_string(i), 1, occupancy});
     b.publish({"b-" + std::to_string(i), 1, occupancy});
   }
+  // Maps and requests are different topics, unordered between them: the maps are in the server's
+  // reader before the requests that name them are sent.
+  ASSERT_TRUE(a.maps_delivered());
+  ASSERT_TRUE(b.maps_delivered());
   // A request by inline grid, then one by reference: each is answered (ok, or unknown_map for
   // a map the server could not hold), neither lost.
   a.send(test::quick_request(1));
