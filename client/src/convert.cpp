@@ -171,6 +171,8 @@ ServerInfo to_server_info(const wire::ServerStatusMsg& s, std::int64_t source_ti
   info.clients = s.clients;
   info.duplicates = s.duplicates;
   info.abandoned = s.abandoned;
+  info.shed = s.shed;
+  info.reply_failures = s.reply_failures;
   info.updated_ns = source_time_ns;
   return info;
 }

@@ -245,6 +245,8 @@ void to_c(const ServerStatusMsg& msg, rstar_ServerStatus& out) {
   out.clients = msg.clients;
   out.duplicates = msg.duplicates;
   out.abandoned = msg.abandoned;
+  out.shed = msg.shed;
+  out.reply_failures = msg.reply_failures;
 }
 
 // ---- C to messages ------------------------------------------------------------------------------
@@ -390,6 +392,8 @@ Validation from_c(const rstar_ServerStatus& in, ServerStatusMsg& out) {
   out.clients = in.clients;
   out.duplicates = in.duplicates;
   out.abandoned = in.abandoned;
+  out.shed = in.shed;
+  out.reply_failures = in.reply_failures;
   return {};
 }
 

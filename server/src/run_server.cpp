@@ -120,6 +120,12 @@ std::optional<CommandLine> parse_command_line(std::span<const std::string> args,
       ->envname("RSTAR_IDLE_SPIN_US")
       ->capture_default_str()
       ->check(CLI::Range(std::uint64_t{0}, std::uint64_t{100'000}));
+  app.add_option("--max-held-replies", o.max_held_replies,
+                 "replies held while a client that does not take its replies keeps the reply "
+                 "writer waiting; beyond it requests are dropped unanswered and counted as shed")
+      ->envname("RSTAR_MAX_HELD_REPLIES")
+      ->capture_default_str()
+      ->check(CLI::Range(std::size_t{1}, std::size_t{1} << 24));
   std::string intake = o.intake_listener ? "listener" : "thread";
   app.add_option("--intake", intake,
                  "where requests are taken: listener (on Cyclone's receive thread as they arrive: "

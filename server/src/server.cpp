@@ -118,12 +118,6 @@ constexpr auto kStopReplyPatience = 1s;
 /// How long one attempt to write a reply blocks (the reply writer's max_blocking_time): between
 /// attempts the DDS thread takes what waits in the readers (see relieve_intake).
 constexpr auto kReplyWriteSlice = 20ms;
-/// Intake replies waiting to be written, the listener's and those relieve_intake makes, beyond
-/// which relieve_intake takes requests and drops them unanswered (ServerCounters::shed); the
-/// batch flush_deferred is writing does not count, so up to about twice this many are held.
-/// Only a client that keeps the reply writer waiting while others flood gets here (tens of
-/// seconds at thousands of requests a second); each held reply is a few hundred bytes.
-constexpr std::size_t kMaxHeldReplies = 65'536;
 /// Request batches relieve_intake takes at most before the reply it interrupted is tried again.
 constexpr int kReliefBatches = 32;
 /// How long a reply waits for the reply writer to match a reader of its client's participant
@@ -137,6 +131,7 @@ void check_options(const ServerOptions& o) {
     throw std::invalid_argument("ServerOptions: " + what);
   };
   if (o.queue_capacity == 0) fail("queue_capacity must be at least 1");
+  if (o.max_held_replies == 0) fail("max_held_replies must be at least 1");
   if (o.workers > 4096) fail("workers " + std::to_string(o.workers) + " is over 4096");
   if (o.max_cells == 0 || o.max_cells > wire::kMaxOccupancyCells) {
     fail("max_cells must be 1.." + std::to_string(wire::kMaxOccupancyCells));
@@ -900,6 +895,8 @@ void Server::Impl::publish_status() {
   st.clients = static_cast<std::uint32_t>(std::max(known_clients_.load(), board_.clients()));
   st.duplicates = counters_.duplicates.load();
   st.abandoned = counters_.abandoned.load();
+  st.shed = counters_.shed.load();
+  st.reply_failures = counters_.reply_failures.load();
   status_->write(st);
 }
 
@@ -1064,8 +1061,8 @@ void Server::Impl::write_reply(wire::PlanReplyMsg& reply) {
   // here), the request reader fills, the receive thread stops, and no acknowledgement can
   // arrive: each reply would then wait kReplyPatience, for good. Between attempts the DDS
   // thread therefore takes what waits in the readers itself (relieve_intake): a flood is then
-  // taken while its replies wait, and held (up to kMaxHeldReplies), rather than left to stop
-  // the receive thread.
+  // taken while its replies wait, and held (up to options_.max_held_replies), rather than left to
+  // stop the receive thread.
   const auto first = Clock::now();
   constexpr int kAttemptsPerSecond = static_cast<int>(1'000ms / kReplyWriteSlice);
   for (int attempt = 1;; ++attempt) {
@@ -1111,7 +1108,11 @@ void Server::Impl::relieve_intake() noexcept {
     IntakeLock intake(*this);
     const Phase phase = intake_phase_.load();
     for (int batch = 0; batch < kReliefBatches; ++batch) {
-      if (deferred_count() < kMaxHeldReplies) {
+      // Intake replies waiting to be written, the listener's and those made here, against the
+      // limit; the batch flush_deferred is writing does not count, so up to about twice it are
+      // held. Only a client that keeps the reply writer waiting while others flood gets past it
+      // (tens of seconds at thousands of requests a second with the default).
+      if (deferred_count() < options_.max_held_replies) {
         if (!take_requests(phase)) return;
         continue;
       }
@@ -1128,7 +1129,7 @@ void Server::Impl::relieve_intake() noexcept {
         spdlog::error(
             "{} replies wait for a client that does not take them: requests are dropped "
             "unanswered until they can be written ({} so far)",
-            kMaxHeldReplies, counters_.shed.load());
+            options_.max_held_replies, counters_.shed.load());
       }
     }
   } catch (const std::exception& e) {

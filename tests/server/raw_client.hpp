@@ -69,7 +69,7 @@ class RawClient {
 /// Replies to requests 1..n that must each get one status, once: how many did, how many came a
 /// second time, how many were for another id or had another status.
 struct ReplyTally {
-  std::vector<std::uint8_t> seen = std::vector<std::uint8_t>(1, 0);  ///< by request id
+  std::vector<std::uint8_t> seen;  ///< by request id (0 is never one)
   std::size_t answered = 0, duplicated = 0, wrong = 0;
 
   /// Requests 1..n are expected from now on.

@@ -39,7 +39,7 @@ using test::kPatience;
 using test::TestClient;
 using wire::StatusCode;
 
-constexpr std::uint32_t kDomain = 170;  // test_flood uses 170..172
+constexpr std::uint32_t kDomain = 170;  // test_flood uses 170..173
 
 std::size_t flood_size() {
   if (const char* v = std::getenv("RSTAR_FLOOD_REQUESTS")) return std::stoul(v);
@@ -252,6 +252,82 @@ TEST(Flood, EveryHostileRequestIsRefusedWhileAWellBehavedClientIsServedAndMemory
 // saw it in the flood above). Here client A stops taking until its writes are pushed back, a
 // second client process floods meanwhile, then A takes again: every request of both must be
 // answered, and a well-behaved client served again.
+/// Client A's part: requests for a map nobody published (each refused at intake: a reply the
+/// server writes at once), without taking a reply, until DDS pushes back. Returns how many it
+/// wrote.
+std::size_t write_until_pushed_back(test::RawClient& a) {
+  const wire::PlanRequestMsg unknown =
+      wire::to_request(core::Query{}, wire::MapRefMsg{"no-such-map", 0}, 0);
+  constexpr std::size_t kMost = 20'000;
+  std::size_t written = 0;
+  while (written < kMost) {
+    wire::PlanRequestMsg msg = unknown;
+    msg.request_id = written + 1;
+    try {
+      a.requests().write(msg);
+      ++written;
+    } catch (const wire::dds::Error& e) {
+      EXPECT_EQ(e.code(), wire::dds::Error::kTimeout) << e.what();
+      break;
+    }
+  }
+  return written;
+}
+
+/// Client B: flood_peer, its own process, flooding for `seconds` and then waiting up to
+/// `patience` for its replies. Returns once it has written 300 requests (it has matched the
+/// server and its requests pile up behind A's replies), or has not within kPatience.
+ChildProcess start_flood_peer(std::uint32_t domain, const std::string& partition, int seconds,
+                              std::chrono::seconds patience) {
+  ChildProcess flood({.argv = {RSTAR_FLOOD_PEER, std::to_string(domain), partition,
+                               std::to_string(seconds), std::to_string(patience.count())},
+                      .stdout_to = std::filesystem::path(testing::TempDir()) /
+                                   ("flood_peer." + std::to_string(::getpid()) + "." +
+                                    std::to_string(domain) + ".out")});
+  const auto start = Clock::now();
+  while (flood.started() && flood.out().find("flooding") == std::string::npos &&
+         Clock::now() - start < kPatience)
+    std::this_thread::sleep_for(10ms);
+  return flood;
+}
+
+/// flood_peer's last line: "written N answered M duplicated D wrong W".
+std::string last_line(std::string out) {
+  while (!out.empty() && out.back() == '\n')
+    out.pop_back();
+  if (const auto nl = out.rfind('\n'); nl != std::string::npos) out.erase(0, nl + 1);
+  return out;
+}
+
+/// A takes again: its replies, counted, until all `written` are answered (then 0.5 s more, for a
+/// second copy of one), or `quiet` passes without a reply once some came, or kPatience passes.
+struct Drained {
+  test::ReplyTally tally;
+  double seconds = 0;  ///< from the first take to the last reply
+};
+Drained take_until_answered(test::RawClient& a, std::size_t written,
+                            std::chrono::milliseconds quiet) {
+  Drained d;
+  d.tally.expect(written);
+  const auto taking = Clock::now();
+  const auto deadline = taking + kPatience;
+  auto last_reply = taking;
+  std::optional<Clock::time_point> all_at;
+  a.take_replies(
+      [&] {
+        const auto now = Clock::now();
+        if (!all_at && d.tally.answered == written) all_at = now;
+        return now >= deadline || (all_at && now - *all_at >= 500ms) ||
+               (d.tally.answered > 0 && now - last_reply >= quiet);
+      },
+      [&](const wire::PlanReplyMsg& r) {
+        last_reply = Clock::now();
+        d.tally.count(r, StatusCode::unknown_map);
+      });
+  d.seconds = std::chrono::duration<double>(last_reply - taking).count();
+  return d;
+}
+
 TEST(Flood, AClientThatStopsTakingItsRepliesDoesNotWedgeTheServer) {
   constexpr std::uint32_t kStallDomain = kDomain + 1;
   const std::string partition = test::unique_partition();
@@ -269,57 +345,21 @@ TEST(Flood, AClientThatStopsTakingItsRepliesDoesNotWedgeTheServer) {
   ASSERT_TRUE(first.has_value());
   ASSERT_EQ(first->status, StatusCode::ok) << first->message;
 
-  // A: requests for a map nobody published (each refused at intake: a reply the server writes at
-  // once), without taking a reply, until DDS pushes back.
-  const wire::PlanRequestMsg unknown =
-      wire::to_request(core::Query{}, wire::MapRefMsg{"no-such-map", 0}, 0);
-  constexpr std::size_t kMost = 20'000;
-  std::size_t written = 0;
-  for (bool pushed_back = false; !pushed_back && written < kMost;) {
-    wire::PlanRequestMsg msg = unknown;
-    msg.request_id = written + 1;
-    try {
-      stalled.requests().write(msg);
-      ++written;
-    } catch (const wire::dds::Error& e) {
-      ASSERT_EQ(e.code(), wire::dds::Error::kTimeout) << e.what();
-      pushed_back = true;
-    }
-  }
+  const std::size_t written = write_until_pushed_back(stalled);
   ASSERT_GT(written, 0u);
 
   // B floods from its own process for 3 s while A still does not take.
-  ChildProcess flood({.argv = {RSTAR_FLOOD_PEER, std::to_string(kStallDomain), partition, "3",
-                               std::to_string(kPatience.count())},
-                      .stdout_to = std::filesystem::path(testing::TempDir()) /
-                                   ("flood_peer." + std::to_string(::getpid()) + ".out")});
+  ChildProcess flood = start_flood_peer(kStallDomain, partition, 3, kPatience);
   ASSERT_TRUE(flood.started()) << flood.error();
-  // Once B has written 300 requests (it has matched the server and its requests pile up behind
-  // A's replies), the rest of its 3 s.
-  const auto b_start = Clock::now();
-  while (flood.out().find("flooding") == std::string::npos && Clock::now() - b_start < kPatience)
-    std::this_thread::sleep_for(10ms);
   ASSERT_NE(flood.out().find("flooding"), std::string::npos) << "the second client did not flood";
-  std::this_thread::sleep_for(3s);
+  std::this_thread::sleep_for(3s);  // the rest of its 3 s
 
   // A takes again: every request it wrote is answered, once.
-  test::ReplyTally tally;
-  tally.expect(written);
-  const auto taking = Clock::now();
-  const auto deadline = taking + kPatience;
-  std::optional<Clock::time_point> all_at;  // then 0.5 s more, for a second copy of a reply
-  stalled.take_replies(
-      [&] {
-        const auto now = Clock::now();
-        if (!all_at && tally.answered == written) all_at = now;
-        return now >= deadline || (all_at && now - *all_at >= 500ms);
-      },
-      [&](const wire::PlanReplyMsg& r) { tally.count(r, StatusCode::unknown_map); });
-  const double drain_s = std::chrono::duration<double>(Clock::now() - taking).count() -
-                         (tally.answered == written ? 0.5 : 0);
-  EXPECT_EQ(tally.answered, written) << "the server stopped answering A after " << tally.answered;
-  EXPECT_EQ(tally.duplicated, 0u);
-  EXPECT_EQ(tally.wrong, 0u);
+  const Drained a = take_until_answered(stalled, written, kPatience);
+  EXPECT_EQ(a.tally.answered, written)
+      << "the server stopped answering A after " << a.tally.answered;
+  EXPECT_EQ(a.tally.duplicated, 0u);
+  EXPECT_EQ(a.tally.wrong, 0u);
 
   // B got every reply it was owed.
   const auto b = flood.wait_for(kPatience + 10s);
@@ -334,14 +374,96 @@ TEST(Flood, AClientThatStopsTakingItsRepliesDoesNotWedgeTheServer) {
   ASSERT_TRUE(again.has_value()) << "no reply to the well-behaved client";
   EXPECT_EQ(again->status, StatusCode::ok) << again->message;
 
-  std::string b_said = flood.out();  // "flooding\nwritten N answered M ...\n": the last line
-  while (!b_said.empty() && b_said.back() == '\n')
-    b_said.pop_back();
-  if (const auto nl = b_said.rfind('\n'); nl != std::string::npos) b_said.erase(0, nl + 1);
   std::printf(
       "stalled client A: %zu requests written before DDS pushed back, all %zu answered %.2f s "
       "after it took again; second client B: %s; well-behaved client then served in %.1f ms\n",
-      written, tally.answered, drain_s, b_said.c_str(), polite_ms);
+      written, a.tally.answered, a.seconds, last_line(flood.out()).c_str(), polite_ms);
+  EXPECT_EQ(server.stop().code, 0);
+}
+
+// The same stall with a server that may hold only 200 replies: past them it sheds (takes requests
+// and drops them unanswered, so that its receive thread never stops), counts each, and says so
+// in its status; every request it did not shed is answered once, and it serves again after.
+TEST(Flood, PastItsLimitOfHeldRepliesTheServerShedsCountsAndRecovers) {
+  constexpr std::uint32_t kShedDomain = kDomain + 3;
+  const std::string partition = test::unique_partition();
+  ChildProcess server(
+      {.argv = {RSTAR_SERVER_BINARY, "--domain", std::to_string(kShedDomain), "--partition",
+                partition, "--workers", "1", "--queue", "64", "--max-held-replies", "200",
+                "--status-period-ms", "100", "--log-level", "warn"}});
+  ASSERT_GT(server.pid(), 0) << server.error();
+
+  test::RawClient stalled(kShedDomain, partition);
+  ASSERT_TRUE(stalled.connect(kPatience));
+  TestClient polite(kShedDomain, partition);
+  ASSERT_TRUE(polite.connect());
+  const std::size_t written = write_until_pushed_back(stalled);
+  ASSERT_GT(written, 0u);
+
+  ChildProcess flood = start_flood_peer(kShedDomain, partition, 3, 8s);
+  ASSERT_TRUE(flood.started()) << flood.error();
+  ASSERT_NE(flood.out().find("flooding"), std::string::npos) << "the second client did not flood";
+  std::this_thread::sleep_for(3s);
+
+  // A takes again, from now to the end (its requests written after the limit was reached were
+  // shed too), so that its reader never fills and holds up this process's receive thread.
+  std::mutex a_mutex;
+  test::ReplyTally a_tally;  // under a_mutex
+  a_tally.expect(written);
+  std::atomic<bool> a_done{false};
+  std::thread a_taker([&] {
+    stalled.take_replies([&] { return a_done.load(); },
+                         [&](const wire::PlanReplyMsg& r) {
+                           std::lock_guard lock(a_mutex);
+                           a_tally.count(r, StatusCode::unknown_map);
+                         });
+  });
+  const auto a_answered = [&] {
+    std::lock_guard lock(a_mutex);
+    return a_tally.answered;
+  };
+
+  const auto b_exit = flood.wait_for(kPatience);
+  unsigned long long b_written = 0, b_answered = 0, b_duplicated = 0, b_wrong = 0;
+  const std::string b_said = last_line(flood.out());
+  const int b_fields =
+      std::sscanf(b_said.c_str(), "written %llu answered %llu duplicated %llu wrong %llu",
+                  &b_written, &b_answered, &b_duplicated, &b_wrong);
+
+  // What the server shed is exactly what A and B were not answered, and its status says so.
+  const auto unanswered = [&] {
+    return static_cast<std::uint64_t>(written - a_answered() + (b_written - b_answered));
+  };
+  std::uint64_t last_shed = 0;
+  const auto status = polite.await_status([&](const wire::ServerStatusMsg& s) {
+    last_shed = s.shed;
+    return b_fields == 4 && s.shed >= unanswered();
+  });
+  a_done = true;
+  a_taker.join();
+  ASSERT_TRUE(b_exit.has_value()) << "the second client did not finish";
+  ASSERT_EQ(b_fields, 4) << flood.out();
+  EXPECT_EQ(b_duplicated, 0u);
+  EXPECT_EQ(b_wrong, 0u);
+  EXPECT_LT(b_answered, b_written) << "nothing was shed: 200 held replies were never reached";
+  EXPECT_EQ(a_tally.duplicated, 0u);
+  EXPECT_EQ(a_tally.wrong, 0u);
+  ASSERT_TRUE(status.has_value()) << "no status with shed >= " << unanswered() << " (the last said "
+                                  << last_shed << "; A " << written << " written, "
+                                  << a_tally.answered << " answered; B " << b_said << ")";
+  EXPECT_EQ(status->shed, unanswered());
+  EXPECT_EQ(status->reply_failures, 0u);
+
+  // And the server serves again.
+  polite.send(test::quick_request(1));
+  const auto again = polite.reply_to(1);
+  ASSERT_TRUE(again.has_value()) << "no reply after shedding";
+  EXPECT_EQ(again->status, StatusCode::ok) << again->message;
+  std::printf(
+      "A: %zu written, %zu answered; B: %llu written, %llu answered; shed %llu (status says "
+      "%llu)\n",
+      written, a_tally.answered, b_written, b_answered,
+      static_cast<unsigned long long>(unanswered()), static_cast<unsigned long long>(status->shed));
   EXPECT_EQ(server.stop().code, 0);
 }
 

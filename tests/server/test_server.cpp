@@ -609,6 +609,8 @@ TEST(Server, StatusReportsLimitsAndLoadAndIsDisposedOnStop) {
   EXPECT_GE(loaded->latency_p99_us, loaded->latency_p50_us);
   EXPECT_EQ(loaded->queue_depth, 0u);
   EXPECT_EQ(loaded->in_flight, 0u);
+  EXPECT_EQ(loaded->shed, 0u);
+  EXPECT_EQ(loaded->reply_failures, 0u);
 
   h.server.request_stop();
   h.server.wait();
@@ -699,6 +701,7 @@ TEST(Server, RejectsBadOptionsAndDefaultsItsWorkersToTheUsableCores) {
     return o;
   };
   EXPECT_THROW(Server(bad([](auto& o) { o.queue_capacity = 0; })), std::invalid_argument);
+  EXPECT_THROW(Server(bad([](auto& o) { o.max_held_replies = 0; })), std::invalid_argument);
   EXPECT_THROW(Server(bad([](auto& o) { o.default_timeout_ms = 70'000; })), std::invalid_argument);
   EXPECT_THROW(Server(bad([](auto& o) { o.max_cells = 1ull << 30; })), std::invalid_argument);
   EXPECT_THROW(Server(bad([](auto& o) { o.server_id = std::string(64, 'x'); })),

@@ -103,7 +103,7 @@ TEST(ConvertC, MapStatusAndCancelRoundTrip) {
 
   ServerStatusMsg st{
       "srv-1",   "host.example",       4321, "0.1.0", 4, 2, 64, 3, 1000, 7, 150, 9000, 16'777'216,
-      1'048'576, "rstar.server.srv-1", 2,    5,       1};
+      1'048'576, "rstar.server.srv-1", 2,    5,       1, 6, 8};
   rstar_ServerStatus cs{};
   to_c(st, cs);
   ServerStatusMsg st_back;

@@ -64,11 +64,15 @@ std::vector<Received<Msg>> take_one(dds::WaitSet& waitset, ReaderOf<Msg>& reader
   return got;
 }
 
-/// Writes `sample` and then every cut of it raw, and takes each with a ReaderOf<Msg>; returns how
-/// many cuts Cyclone accepted (it refuses the others on receipt: they never reach a reader).
-template <class Msg, dds::TopicType C>
-int take_every_cut(std::uint32_t domain, const char* topic_name, const dds::Qos& qos,
-                   const C& sample) {
+/// Writes `sample` and then every cut of it raw, and takes each with a ReaderOf<Msg>, handing
+/// each taken cut to `check(body, msg)` (body: the bytes of members it kept, of `full_body`);
+/// returns how many cuts Cyclone accepted (it refuses the others on receipt: they never reach a
+/// reader).
+template <class Msg, dds::TopicType C,
+          class Check = void (*)(std::uint32_t, std::uint32_t, const Msg&)>
+int take_every_cut(
+    std::uint32_t domain, const char* topic_name, const dds::Qos& qos, const C& sample,
+    Check check = [](std::uint32_t, std::uint32_t, const Msg&) {}) {
   const std::string partition = test::unique_partition();
   dds::Participant participant(domain);
   ReaderOf<Msg> reader(participant, test::in_partition(partition));
@@ -112,7 +116,9 @@ int take_every_cut(std::uint32_t domain, const char* topic_name, const dds::Qos&
     if (data == nullptr) continue;  // refused by Cyclone's deserialiser
     ++accepted;
     EXPECT_EQ(dds_writecdr(writer.handle(), data), DDS_RETCODE_OK);
-    EXPECT_EQ(take_one(waitset, reader).size(), 1U);
+    const auto got = take_one(waitset, reader);
+    EXPECT_EQ(got.size(), 1U);
+    if (!got.empty()) check(body, full_body, got.front().msg);
   }
   ddsi_serdata_unref(whole);
   return accepted;
@@ -144,6 +150,29 @@ TEST(TruncatedSamples, EveryCutOfAMapAndAReplyIsTaken) {
   EXPECT_GE((take_every_cut<PlanReplyMsg, rstar_PlanReply>(kDomain + 1, kPlanReplyTopic,
                                                            qos::plan_reply(), cr)),
             5);
+}
+
+TEST(TruncatedSamples, AStatusFromAServerThatPredatesShedReadsItsCountersAsZero) {
+  const ServerStatusMsg full{
+      "srv-9",   "host.example",       77, "0.1.0", 2, 1,  64, 1, 500, 3, 120, 900, 16'777'216,
+      1'048'576, "rstar.server.srv-9", 4,  6,       7, 11, 13};
+  rstar_ServerStatus c{};
+  to_c(full, c);
+  int older = 0;
+  const int accepted = take_every_cut<ServerStatusMsg, rstar_ServerStatus>(
+      kDomain, kServerStatusTopic, qos::server_status(), c,
+      [&](std::uint32_t body, std::uint32_t full_body, const ServerStatusMsg& got) {
+        // shed and reply_failures are the last two members, 8 bytes each: a server of the
+        // version before them sends everything up to abandoned.
+        if (body != full_body - 16) return;
+        ++older;
+        ServerStatusMsg expected = full;
+        expected.shed = 0;
+        expected.reply_failures = 0;
+        EXPECT_EQ(got, expected);
+      });
+  EXPECT_GE(accepted, 3);
+  EXPECT_EQ(older, 1) << "the cut a server without shed sends was not taken";
 }
 
 }  // namespace

@@ -139,6 +139,11 @@ struct ServerInfo {
   std::uint32_t clients = 0;     ///< clients with work queued or running there
   std::uint64_t duplicates = 0;  ///< requests it ignored as already held
   std::uint64_t abandoned = 0;   ///< queued requests it dropped because their client went away
+  /// Requests it dropped unanswered because its limit of replies waiting to be written was
+  /// reached (a client that does not take its replies holds every reply back); 0 on a healthy
+  /// server, and on one that predates this field.
+  std::uint64_t shed = 0;
+  std::uint64_t reply_failures = 0;  ///< replies DDS did not accept (client gone, write timed out)
   /// When the server wrote this status, by its clock (ns since the Unix epoch).
   std::int64_t updated_ns = 0;
 };

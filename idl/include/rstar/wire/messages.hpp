@@ -164,6 +164,10 @@ struct ServerStatusMsg {
   std::uint32_t clients = 0;     ///< clients with work queued or running
   std::uint64_t duplicates = 0;  ///< requests ignored as already held (same client + request id)
   std::uint64_t abandoned = 0;   ///< queued requests dropped because their client went away
+  /// Requests dropped unanswered while the server already held its limit of replies waiting to
+  /// be written (a client that does not take its replies holds the reply writer back).
+  std::uint64_t shed = 0;
+  std::uint64_t reply_failures = 0;  ///< replies DDS did not accept (client gone, write timed out)
 
   friend bool operator==(const ServerStatusMsg&, const ServerStatusMsg&) = default;
 };

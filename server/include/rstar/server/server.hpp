@@ -54,6 +54,12 @@ struct ServerOptions {
   /// that arrives meanwhile starts without a thread wake-up (tens of µs on a VM), at the price of
   /// up to this much CPU per idle moment; 0 = sleep at once. Never spent while work is queued.
   std::chrono::microseconds idle_spin{0};
+  /// Replies the server may hold while its reply writer waits for a client that does not take
+  /// its replies (DDS reliability waits for every reader): requests that arrive meanwhile are
+  /// taken and answered into this store, so that Cyclone's receive thread never stops. Beyond it
+  /// requests are taken and dropped unanswered (ServerCounters::shed, ServerStatus.shed). A held
+  /// reply is a few hundred bytes; the default bounds them to ~16 MB. ≥ 1.
+  std::size_t max_held_replies = 65'536;
   /// Where requests are taken. intake_listener (the default): on Cyclone's receive thread, as each
   /// arrives, so an accepted request reaches the queue without waking the server's DDS thread;
   /// the replies intake gives without planning (busy, invalid, ...) are still written by the DDS
