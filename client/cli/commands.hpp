@@ -74,6 +74,9 @@ struct StatusCommand {
   ConnectionOptions connection;
   std::string format = "text";
   std::int64_t wait_ms = 2000;
+  /// Print the statuses as first received (a server publishes one per status period, so they
+  /// can be that old) instead of waiting, within wait_ms, for each server's next one.
+  bool cached = false;
 };
 
 struct GenerateCommand {

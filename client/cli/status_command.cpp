@@ -1,9 +1,12 @@
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <chrono>
 #include <iomanip>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "cli/commands.hpp"
@@ -15,18 +18,20 @@ namespace rstar::cli {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+using namespace std::chrono_literals;
 
 void write_table(std::ostream& out, const std::vector<client::ServerInfo>& servers) {
-  const std::vector<std::string> header = {"SERVER",   "HOST",   "PID",       "VERSION",
-                                           "WORKERS",  "QUEUE",  "IN_FLIGHT", "SERVED",
-                                           "REJECTED", "P50_US", "P99_US",    "MAX_CELLS"};
+  const std::vector<std::string> header = {"SERVER", "HOST",      "PID",      "VERSION",  "WORKERS",
+                                           "QUEUE",  "IN_FLIGHT", "SERVED",   "REJECTED", "SHED",
+                                           "P50_US", "P99_US",    "MAX_CELLS"};
   std::vector<std::vector<std::string>> rows;
   for (const client::ServerInfo& s : servers) {
     rows.push_back({s.id, s.host, std::to_string(s.pid), s.version, std::to_string(s.workers),
                     std::to_string(s.queue_depth) + "/" + std::to_string(s.queue_capacity),
                     std::to_string(s.in_flight), std::to_string(s.served),
-                    std::to_string(s.rejected), std::to_string(s.latency_p50_us),
-                    std::to_string(s.latency_p99_us), std::to_string(s.max_cells)});
+                    std::to_string(s.rejected), std::to_string(s.shed),
+                    std::to_string(s.latency_p50_us), std::to_string(s.latency_p99_us),
+                    std::to_string(s.max_cells)});
   }
   std::vector<std::size_t> widths(header.size());
   for (std::size_t c = 0; c < header.size(); ++c) {
@@ -64,9 +69,39 @@ void write_json(std::ostream& out, const std::vector<client::ServerInfo>& server
                     {"latency_p50_us", s.latency_p50_us},
                     {"latency_p99_us", s.latency_p99_us},
                     {"max_cells", s.max_cells},
-                    {"max_path_cells", s.max_path_cells}});
+                    {"max_path_cells", s.max_path_cells},
+                    {"partition", s.partition},
+                    {"clients", s.clients},
+                    {"duplicates", s.duplicates},
+                    {"abandoned", s.abandoned},
+                    {"shed", s.shed},
+                    {"reply_failures", s.reply_failures}});
   }
   out << list.dump(2) << '\n';
+}
+
+/// The servers' next reports after `first`: a status read at once is the one each server last
+/// published, up to a status period old (a plan made just before is not in it yet). Waits until
+/// every server in `first` has written a newer one (by its own timestamp, so clocks need not
+/// agree) or is gone, or `left()` runs out; then the latest of each.
+template <class Left>
+std::vector<client::ServerInfo> next_reports(client::Client& service,
+                                             const std::vector<client::ServerInfo>& first,
+                                             Left left) {
+  std::map<std::string, std::int64_t> seen;
+  for (const client::ServerInfo& s : first)
+    seen[s.id] = s.updated_ns;
+  std::vector<client::ServerInfo> now = first;
+  for (;;) {
+    const bool all_newer = std::all_of(seen.begin(), seen.end(), [&](const auto& entry) {
+      const auto it = std::find_if(
+          now.begin(), now.end(), [&](const client::ServerInfo& s) { return s.id == entry.first; });
+      return it == now.end() || it->updated_ns != entry.second;
+    });
+    if (all_newer || left() <= std::chrono::milliseconds::zero()) return now;
+    std::this_thread::sleep_for(std::min<std::chrono::milliseconds>(left(), 20ms));
+    now = service.servers();
+  }
 }
 
 }  // namespace
@@ -84,9 +119,16 @@ CLI::App* add_status_command(CLI::App& app, StatusCommand& command) {
                    "soon as every matched server has reported")
       ->check(CLI::Range(std::int64_t{0}, std::int64_t{3'600'000}))
       ->capture_default_str();
+  status->add_flag("--cached", command.cached,
+                   "Print each server's status as first received (up to one status period old: "
+                   "1 s by default) instead of waiting for its next one");
   status->footer(
       "Columns: QUEUE is waiting/capacity; P50_US and P99_US are the server's request latency\n"
-      "(arrival to reply) over its last window; MAX_CELLS the largest grid it accepts.\n"
+      "(arrival to reply) over its last window; MAX_CELLS the largest grid it accepts; SHED the\n"
+      "requests it dropped unanswered because its limit of replies waiting to be written was\n"
+      "reached (0 unless a client stops taking its replies while others flood it).\n"
+      "The figures are each server's first report after the command starts (it waits up to one\n"
+      "status period for it, 1 s by default; --cached prints the last one at once).\n"
       "\n"
       "Examples:\n"
       "  rstar-client status\n"
@@ -108,6 +150,7 @@ int run_status(const StatusCommand& command, Context& context) {
   };
   std::vector<client::ServerInfo> servers;
   if (service->wait_for_server(left())) servers = service->servers(left());
+  if (!command.cached && !servers.empty()) servers = next_reports(*service, servers, left);
   if (command.format == "json") {
     write_json(context.out, servers);
   } else if (!servers.empty()) {

@@ -140,7 +140,12 @@ TEST_F(CliDds, StatusListsTheServer) {
   const std::string partition = unique_partition();
   server::ServerOptions so = server_options(kDomain + 2, partition, 1);
   so.server_id = "cli-status-server";
+  so.status_period = std::chrono::seconds(2);  // a status read at once predates the plan below
   const auto server = start_server(so);
+  const CliRun plan =
+      run(with({"plan", "--map", map_, "--start", cell(task_.start), "--goal", cell(task_.goal)},
+               service(kDomain + 2, partition)));
+  ASSERT_EQ(plan.code, kExitOk) << plan.err;
   const CliRun text = run(with({"status", "--wait-ms", "20000"}, service(kDomain + 2, partition)));
   ASSERT_EQ(text.code, kExitOk) << text.err;
   EXPECT_EQ(text.out.rfind("SERVER", 0), 0u) << text.out;
@@ -154,6 +159,11 @@ TEST_F(CliDds, StatusListsTheServer) {
   EXPECT_EQ(list[0]["server_id"], "cli-status-server");
   EXPECT_EQ(list[0]["workers"], 1);
   EXPECT_EQ(list[0]["queue_capacity"], 64);
+  EXPECT_EQ(list[0]["served"], 1) << "the status printed was older than the plan before it";
+  EXPECT_EQ(list[0]["shed"], 0);
+  EXPECT_EQ(list[0]["reply_failures"], 0);
+  EXPECT_EQ(list[0]["abandoned"], 0);
+  EXPECT_EQ(list[0]["partition"], "rstar.server.cli-status-server");
 }
 
 TEST_F(CliDds, WithoutAServerPlanScenAndStatusExitUnavailable) {
