@@ -251,6 +251,8 @@ class Server::Impl {
   /// Takes cancels and handles them; their replies are held for flush_deferred.
   void take_cancels_held();
   std::size_t deferred_count() const;
+  /// deferred_count() and what is left of the batch flush_deferred is writing: the replies held.
+  std::size_t held_count() const;
   void take_cancels();
   void handle_request(const wire::Received<wire::PlanRequestMsg>& sample, Phase phase);
   void handle_cancel(const wire::CancelMsg& msg);
@@ -313,6 +315,7 @@ class Server::Impl {
   // Replies made under IntakeLock, for the DDS thread to write.
   mutable std::mutex deferred_mutex_;
   std::vector<wire::PlanReplyMsg> deferred_;
+  std::size_t flushing_ = 0;  // replies of flush_deferred's batch not yet written
   LatencyWindow latency_;
   // Which request writers speak for which clients (under intake_mutex_).
   std::map<std::uint64_t, std::set<wire::Guid>> writer_clients_;
@@ -677,14 +680,30 @@ std::size_t Server::Impl::deferred_count() const {
   return deferred_.size();
 }
 
+std::size_t Server::Impl::held_count() const {
+  std::lock_guard lock(deferred_mutex_);
+  return deferred_.size() + flushing_;
+}
+
 void Server::Impl::flush_deferred() {
   std::vector<wire::PlanReplyMsg> replies;
   {
     std::lock_guard lock(deferred_mutex_);
     replies.swap(deferred_);
+    flushing_ = replies.size();
   }
-  for (wire::PlanReplyMsg& reply : replies)
+  struct Done {  // on every path out
+    Impl* self;
+    ~Done() {
+      std::lock_guard lock(self->deferred_mutex_);
+      self->flushing_ = 0;
+    }
+  } done{this};
+  for (wire::PlanReplyMsg& reply : replies) {
     write_reply(reply);
+    std::lock_guard lock(deferred_mutex_);
+    --flushing_;
+  }
 }
 
 bool Server::Impl::take_and_answer_requests(Phase phase) {
@@ -1108,11 +1127,11 @@ void Server::Impl::relieve_intake() noexcept {
     IntakeLock intake(*this);
     const Phase phase = intake_phase_.load();
     for (int batch = 0; batch < kReliefBatches; ++batch) {
-      // Intake replies waiting to be written, the listener's and those made here, against the
-      // limit; the batch flush_deferred is writing does not count, so up to about twice it are
-      // held. Only a client that keeps the reply writer waiting while others flood gets past it
-      // (tens of seconds at thousands of requests a second with the default).
-      if (deferred_count() < options_.max_held_replies) {
+      // Intake replies waiting to be written (the listener's, those made here, and the rest of
+      // the batch being written) against the limit. Only a client that keeps the reply writer
+      // waiting while others flood gets past it (tens of seconds at thousands of requests a
+      // second with the default).
+      if (held_count() < options_.max_held_replies) {
         if (!take_requests(phase)) return;
         continue;
       }
