@@ -8,10 +8,12 @@
 //   flood_peer DOMAIN PARTITION SECONDS PATIENCE_SECONDS
 //
 // Prints "flooding" once 300 requests are written, then "written N answered M duplicated D wrong
-// W" and exits 0 when every request written was
-// answered once with unknown_map within PATIENCE_SECONDS of the last write and at least 300 were
-// written, else 1 (2: bad usage or no server).
+// W first_unanswered F" (F: the lowest request id not answered, 0 for none) and exits 0 when every
+// request written was answered once with unknown_map, at least 300 were written, and no reply
+// went PATIENCE_SECONDS without the next one after the last write (nor 4 × PATIENCE_SECONDS in
+// all), else 1 (2: bad usage or no server).
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdint>
@@ -47,16 +49,22 @@ int run(std::uint32_t domain, const std::string& partition, std::chrono::duratio
   }
 
   std::mutex m;
-  rstar::server::test::ReplyTally tally;  // under m: grown by the writer before each write
+  rstar::server::test::ReplyTally tally;        // under m: grown by the writer before each write
+  Clock::time_point last_reply = Clock::now();  // under m
   auto answered = [&] {
     std::lock_guard lock(m);
     return tally.answered;
+  };
+  auto quiet_since = [&] {
+    std::lock_guard lock(m);
+    return last_reply;
   };
   std::atomic<bool> done{false};
   std::thread receiver([&] {
     client.take_replies([&] { return done.load(); },
                         [&](const wire::PlanReplyMsg& r) {
                           std::lock_guard lock(m);
+                          last_reply = Clock::now();
                           tally.count(r, wire::StatusCode::unknown_map);
                         });
   });
@@ -82,14 +90,21 @@ int run(std::uint32_t domain, const std::string& partition, std::chrono::duratio
       if (e.code() != wire::dds::Error::kTimeout) throw;  // pushed back: the same id again
     }
   }
-  const auto deadline = Clock::now() + patience;
-  while (answered() < written && Clock::now() < deadline)
+  // Until every request is answered, or no reply has come for `patience` since the flood ended
+  // (a server that shed some never answers them), or four times that in all.
+  const auto flood_end = Clock::now();
+  const auto give_up = flood_end + 4 * patience;
+  while (answered() < written && Clock::now() < give_up &&
+         Clock::now() - std::max(flood_end, quiet_since()) < patience)
     std::this_thread::sleep_for(10ms);
   std::this_thread::sleep_for(500ms);  // a second copy of a reply would arrive by now
   done = true;
   receiver.join();
-  std::printf("written %zu answered %zu duplicated %zu wrong %zu\n", written, tally.answered,
-              tally.duplicated, tally.wrong);
+  std::size_t first_unanswered = 0;  // 0: none
+  for (std::size_t id = 1; id <= written && first_unanswered == 0; ++id)
+    if (tally.seen[id] == 0) first_unanswered = id;
+  std::printf("written %zu answered %zu duplicated %zu wrong %zu first_unanswered %zu\n", written,
+              tally.answered, tally.duplicated, tally.wrong, first_unanswered);
   const bool all = tally.answered == written && tally.duplicated == 0 && tally.wrong == 0;
   return all && written >= kFlooding ? 0 : 1;
 }

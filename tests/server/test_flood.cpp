@@ -291,7 +291,7 @@ ChildProcess start_flood_peer(std::uint32_t domain, const std::string& partition
   return flood;
 }
 
-/// flood_peer's last line: "written N answered M duplicated D wrong W".
+/// flood_peer's last line: "written N answered M duplicated D wrong W first_unanswered F".
 std::string last_line(std::string out) {
   while (!out.empty() && out.back() == '\n')
     out.pop_back();
@@ -461,9 +461,10 @@ TEST(Flood, PastItsLimitOfHeldRepliesTheServerShedsCountsAndRecovers) {
   EXPECT_EQ(again->status, StatusCode::ok) << again->message;
   std::printf(
       "A: %zu written, %zu answered; B: %llu written, %llu answered; shed %llu (status says "
-      "%llu)\n",
+      "%llu); B said: %s\n",
       written, a_tally.answered, b_written, b_answered,
-      static_cast<unsigned long long>(unanswered()), static_cast<unsigned long long>(status->shed));
+      static_cast<unsigned long long>(unanswered()), static_cast<unsigned long long>(status->shed),
+      b_said.c_str());
   EXPECT_EQ(server.stop().code, 0);
 }
 
