@@ -316,6 +316,9 @@ class Server::Impl {
   mutable std::mutex deferred_mutex_;
   std::vector<wire::PlanReplyMsg> deferred_;
   std::size_t flushing_ = 0;  // replies of flush_deferred's batch not yet written
+  // When the DDS thread publishes the next status (DDS thread only; relieve_intake too, so that
+  // the status goes on while a reply waits).
+  Clock::time_point next_status_{};
   LatencyWindow latency_;
   // Which request writers speak for which clients (under intake_mutex_).
   std::map<std::uint64_t, std::set<wire::Guid>> writer_clients_;
@@ -513,14 +516,14 @@ void Server::Impl::run_dds() {
   Phase phase = Phase::serving;
   Clock::time_point grace_end{};
   bool grace_over = false;
-  auto next_status = Clock::now() + options_.status_period;
+  next_status_ = Clock::now() + options_.status_period;
   std::array<std::intptr_t, 8> fired{};
   int consecutive_errors = 0;
   bool requests_left = false;  // the last round stopped with requests still to take
 
   while (phase != Phase::stopping) {
     try {
-      auto wake_at = next_status;
+      auto wake_at = next_status_;
       if (requests_left) wake_at = Clock::now();
       if (const auto d = board_.next_deadline()) wake_at = std::min(wake_at, *d);
       if (phase == Phase::draining && !grace_over) wake_at = std::min(wake_at, grace_end);
@@ -558,11 +561,11 @@ void Server::Impl::run_dds() {
       take_cancels();
       const auto now = Clock::now();
       expire_queued(now);
-      if (now >= next_status) {
+      if (now >= next_status_) {
         sweep_departed_clients();
         publish_status();
         log_summary(now);
-        next_status = std::max(next_status + options_.status_period, now);
+        next_status_ = std::max(next_status_ + options_.status_period, now);
       }
       // Replies relieve_intake held while the last writes waited: written next round, at once.
       if (deferred_count() > 0) requests_left = true;
@@ -653,7 +656,7 @@ void Server::Impl::on_requests() noexcept {
     {
       IntakeLock intake(*this);
       for (;;) {
-        if (deferred_count() >= kMaxDeferredReplies) {
+        if (held_count() >= std::min(kMaxDeferredReplies, options_.max_held_replies)) {
           left = true;  // the DDS thread takes the rest as it writes these
           break;
         }
@@ -1121,6 +1124,12 @@ void Server::Impl::write_reply(wire::PlanReplyMsg& reply) {
 
 void Server::Impl::relieve_intake() noexcept {
   try {
+    // The status goes on while replies wait (its writer keeps the last status only, so its write
+    // does not wait for a reader): shedding shows in it as it happens.
+    if (const auto now = Clock::now(); now >= next_status_) {
+      publish_status();
+      next_status_ = std::max(next_status_ + options_.status_period, now);
+    }
     take_maps();
     take_cancels_held();
     if (!requests_) return;  // stopping: the reader is gone

@@ -3,9 +3,9 @@
 // pool of workers (one core::Engine each) and answers every request received with exactly one
 // PlanReply (a request that arrives again while the first copy is queued or running is that same
 // request: it is not planned or answered twice), unless a client that does not take its replies
-// holds every reply back while others keep sending, past 65,536 waiting replies (then requests are
-// shed: ServerCounters::shed). Publishes its ServerStatus (health, load and limits) every status
-// period.
+// holds every reply back while others keep sending, past ServerOptions::max_held_replies waiting
+// replies (then requests are shed: ServerCounters::shed). Publishes its ServerStatus (health, load
+// and limits) every status period.
 //
 // Plain C++: nothing here names a DDS type, so tests and the binary's main() need no Cyclone
 // header.
@@ -99,8 +99,8 @@ struct ServerCounters {
   /// instance is left to dispose.
   std::size_t known_clients = 0;
   std::uint64_t abandoned = 0;  ///< queued requests dropped because their client went away
-  /// Requests taken and dropped unanswered because 65,536 replies were already waiting to be
-  /// written: only while a client that does not take its replies holds the reply writer back
+  /// Requests taken and dropped unanswered because max_held_replies replies were already waiting
+  /// to be written: only while a client that does not take its replies holds the reply writer back
   /// (DDS reliability waits for every reader) and others keep sending.
   std::uint64_t shed = 0;
   std::uint64_t maps = 0;  ///< maps currently held
