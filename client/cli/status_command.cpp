@@ -115,8 +115,9 @@ CLI::App* add_status_command(CLI::App& app, StatusCommand& command) {
       ->capture_default_str();
   status
       ->add_option("--wait-ms", command.wait_ms,
-                   "How long to wait for servers to appear and report; the list is printed as "
-                   "soon as every matched server has reported")
+                   "How long to wait for servers to appear and report: the list is printed as "
+                   "soon as every matched server has sent its next report (with --cached: has "
+                   "reported at all), or when this runs out, with what each sent last")
       ->check(CLI::Range(std::int64_t{0}, std::int64_t{3'600'000}))
       ->capture_default_str();
   status->add_flag("--cached", command.cached,
@@ -127,8 +128,9 @@ CLI::App* add_status_command(CLI::App& app, StatusCommand& command) {
       "(arrival to reply) over its last window; MAX_CELLS the largest grid it accepts; SHED the\n"
       "requests it dropped unanswered because its limit of replies waiting to be written was\n"
       "reached (0 unless a client stops taking its replies while others flood it).\n"
-      "The figures are each server's first report after the command starts (it waits up to one\n"
-      "status period for it, 1 s by default; --cached prints the last one at once).\n"
+      "The figures are each server's first report after the command starts: it waits, within\n"
+      "--wait-ms, up to one status period for it (1 s by default); a server that reports less\n"
+      "often than --wait-ms is printed as it last reported. --cached prints the last at once.\n"
       "\n"
       "Examples:\n"
       "  rstar-client status\n"

@@ -140,17 +140,12 @@ TEST_F(CliDds, StatusListsTheServer) {
   const std::string partition = unique_partition();
   server::ServerOptions so = server_options(kDomain + 2, partition, 1);
   so.server_id = "cli-status-server";
-  so.status_period = std::chrono::seconds(2);  // a status read at once predates the plan below
+  so.status_period = std::chrono::seconds(5);  // a status read at once predates the plan below
   const auto server = start_server(so);
   const CliRun plan =
       run(with({"plan", "--map", map_, "--start", cell(task_.start), "--goal", cell(task_.goal)},
                service(kDomain + 2, partition)));
   ASSERT_EQ(plan.code, kExitOk) << plan.err;
-  const CliRun text = run(with({"status", "--wait-ms", "20000"}, service(kDomain + 2, partition)));
-  ASSERT_EQ(text.code, kExitOk) << text.err;
-  EXPECT_EQ(text.out.rfind("SERVER", 0), 0u) << text.out;
-  EXPECT_NE(text.out.find("cli-status-server"), std::string::npos) << text.out;
-
   const CliRun j =
       run(with({"status", "-f", "json", "--wait-ms", "20000"}, service(kDomain + 2, partition)));
   ASSERT_EQ(j.code, kExitOk) << j.err;
@@ -164,6 +159,16 @@ TEST_F(CliDds, StatusListsTheServer) {
   EXPECT_EQ(list[0]["reply_failures"], 0);
   EXPECT_EQ(list[0]["abandoned"], 0);
   EXPECT_EQ(list[0]["partition"], "rstar.server.cli-status-server");
+
+  // --cached: at once, the last report (which now is the one above), as a table.
+  const auto t0 = std::chrono::steady_clock::now();
+  const CliRun text =
+      run(with({"status", "--cached", "--wait-ms", "20000"}, service(kDomain + 2, partition)));
+  const auto took = std::chrono::steady_clock::now() - t0;
+  ASSERT_EQ(text.code, kExitOk) << text.err;
+  EXPECT_EQ(text.out.rfind("SERVER", 0), 0u) << text.out;
+  EXPECT_NE(text.out.find("cli-status-server"), std::string::npos) << text.out;
+  EXPECT_LT(took, so.status_period) << "--cached waited for the next report";
 }
 
 TEST_F(CliDds, WithoutAServerPlanScenAndStatusExitUnavailable) {
