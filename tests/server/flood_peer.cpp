@@ -8,7 +8,8 @@
 //   flood_peer DOMAIN PARTITION SECONDS PATIENCE_SECONDS
 //
 // Prints "flooding" once 300 requests are written, then "written N answered M duplicated D wrong
-// W first_unanswered F" (F: the lowest request id not answered, 0 for none) and exits 0 when every
+// W first_unanswered F shed_reported S" (F: the lowest request id not answered, 0 for none; S: the
+// largest shed a server status gave while it flooded) and exits 0 when every
 // request written was answered once with unknown_map, at least 300 were written, and no reply
 // went PATIENCE_SECONDS without the next one after the last write (nor 4 × PATIENCE_SECONDS in
 // all), else 1 (2: bad usage or no server).
@@ -72,8 +73,10 @@ int run(std::uint32_t domain, const std::string& partition, std::chrono::duratio
   const wire::PlanRequestMsg unknown =
       wire::to_request(rstar::core::Query{}, wire::MapRefMsg{"no-such-map", 0}, 0);
   std::size_t written = 0;
+  std::uint64_t shed_reported = 0;  // the most the server's status said while this flooded
   const auto stop_writing = Clock::now() + flood;
   while (Clock::now() < stop_writing) {
+    if (written % 64 == 0) shed_reported = std::max(shed_reported, client.most_shed_reported());
     wire::PlanRequestMsg msg = unknown;
     msg.request_id = written + 1;
     {
@@ -103,8 +106,10 @@ int run(std::uint32_t domain, const std::string& partition, std::chrono::duratio
   std::size_t first_unanswered = 0;  // 0: none
   for (std::size_t id = 1; id <= written && first_unanswered == 0; ++id)
     if (tally.seen[id] == 0) first_unanswered = id;
-  std::printf("written %zu answered %zu duplicated %zu wrong %zu first_unanswered %zu\n", written,
-              tally.answered, tally.duplicated, tally.wrong, first_unanswered);
+  std::printf(
+      "written %zu answered %zu duplicated %zu wrong %zu first_unanswered %zu shed_reported %llu\n",
+      written, tally.answered, tally.duplicated, tally.wrong, first_unanswered,
+      static_cast<unsigned long long>(shed_reported));
   const bool all = tally.answered == written && tally.duplicated == 0 && tally.wrong == 0;
   return all && written >= kFlooding ? 0 : 1;
 }

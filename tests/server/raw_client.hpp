@@ -4,6 +4,7 @@
 // the server, so that a test decides when replies are taken and can send what no Client would.
 // No GoogleTest here: flood_peer is a plain program.
 
+#include <algorithm>
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
@@ -22,7 +23,8 @@ class RawClient {
       : participant_(domain),
         where_(where(partition)),
         requests_(participant_, where_),
-        replies_(participant_, mine(where_, requests_.guid())) {}
+        replies_(participant_, mine(where_, requests_.guid())),
+        status_(participant_, where_) {}
 
   /// Waits until a server's request reader and reply writer match.
   bool connect(std::chrono::nanoseconds timeout) const {
@@ -30,6 +32,16 @@ class RawClient {
   }
 
   wire::RequestWriter& requests() { return requests_; }
+
+  /// The largest `shed` of the server statuses that arrived since the last call (0 if none).
+  std::uint64_t most_shed_reported() {
+    std::vector<wire::Received<wire::ServerStatusMsg>> got;
+    status_.take(got);
+    std::uint64_t most = 0;
+    for (const auto& s : got)
+      if (s.alive) most = std::max(most, s.msg.shed);
+    return most;
+  }
 
   /// Takes replies, calling on_reply(const PlanReplyMsg&) for each, until stop() is true (asked
   /// before each take, and at least every 50 ms while none arrive).
@@ -64,6 +76,7 @@ class RawClient {
   wire::EndpointOptions where_;
   wire::RequestWriter requests_;
   wire::ReplyReader replies_;
+  wire::StatusReader status_;
 };
 
 /// Replies to requests 1..n that must each get one status, once: how many did, how many came a

@@ -243,21 +243,32 @@ TEST(Flood, EveryHostileRequestIsRefusedWhileAWellBehavedClientIsServedAndMemory
   EXPECT_EQ(server.stop().code, 0);
 }
 
-// A client that stops taking its replies holds the server's reply writer back (DDS reliability
-// waits for every matched reader), and the requests that arrive meanwhile fill the server's
-// request reader. Cyclone delivers a sample to a full reader by retrying on the thread that
-// received it, and in its default synchronous delivery that thread also carries the
-// acknowledgements the reply writer waits for: the two then wait for each other, and the server
-// answers one reply per kReplyPatience (30 s) from then on, even once the client takes again (CI
-// saw it in the flood above). Here client A stops taking until its writes are pushed back, a
-// second client process floods meanwhile, then A takes again: every request of both must be
-// answered, and a well-behaved client served again.
+/// The request id of A's first request, outside the ids counted after it.
+constexpr std::uint64_t kWarmUpId = std::uint64_t{1} << 40;
+
 /// Client A's part: requests for a map nobody published (each refused at intake: a reply the
 /// server writes at once), without taking a reply, until DDS pushes back. Returns how many it
-/// wrote.
+/// wrote. First one request whose reply it takes: the server's intake replies do not wait for
+/// the client's reader to be matched, so a reply to a client discovered a moment ago could be
+/// written before the server knows that reader (README "The server").
 std::size_t write_until_pushed_back(test::RawClient& a) {
   const wire::PlanRequestMsg unknown =
       wire::to_request(core::Query{}, wire::MapRefMsg{"no-such-map", 0}, 0);
+  {
+    wire::PlanRequestMsg msg = unknown;
+    msg.request_id = kWarmUpId;
+    bool answered = false;
+    const auto deadline = Clock::now() + kPatience;
+    for (auto next_write = Clock::now(); !answered && Clock::now() < deadline;) {
+      if (Clock::now() >= next_write) {  // again: the first may be the one lost
+        a.requests().write(msg);
+        next_write = Clock::now() + 2s;
+      }
+      a.take_replies([&] { return answered || Clock::now() >= next_write; },
+                     [&](const wire::PlanReplyMsg& r) { answered |= r.request_id == kWarmUpId; });
+    }
+    EXPECT_TRUE(answered) << "no reply to A's first request";
+  }
   constexpr std::size_t kMost = 20'000;
   std::size_t written = 0;
   while (written < kMost) {
@@ -291,7 +302,8 @@ ChildProcess start_flood_peer(std::uint32_t domain, const std::string& partition
   return flood;
 }
 
-/// flood_peer's last line: "written N answered M duplicated D wrong W first_unanswered F".
+/// flood_peer's last line: "written N answered M duplicated D wrong W first_unanswered F
+/// shed_reported S".
 std::string last_line(std::string out) {
   while (!out.empty() && out.back() == '\n')
     out.pop_back();
@@ -321,6 +333,7 @@ Drained take_until_answered(test::RawClient& a, std::size_t written,
                (d.tally.answered > 0 && now - last_reply >= quiet);
       },
       [&](const wire::PlanReplyMsg& r) {
+        if (r.request_id == kWarmUpId) return;  // a second answer to a re-sent first request
         last_reply = Clock::now();
         d.tally.count(r, StatusCode::unknown_map);
       });
@@ -328,6 +341,15 @@ Drained take_until_answered(test::RawClient& a, std::size_t written,
   return d;
 }
 
+// A client that stops taking its replies holds the server's reply writer back (DDS reliability
+// waits for every matched reader), and the requests that arrive meanwhile fill the server's
+// request reader. Cyclone delivers a sample to a full reader by retrying on the thread that
+// received it, and in its default synchronous delivery that thread also carries the
+// acknowledgements the reply writer waits for: the two then wait for each other, and the server
+// answers one reply per kReplyPatience (30 s) from then on, even once the client takes again (CI
+// saw it in the flood above). Here client A stops taking until its writes are pushed back, a
+// second client process floods meanwhile, then A takes again: every request of both must be
+// answered, and a well-behaved client served again.
 TEST(Flood, AClientThatStopsTakingItsRepliesDoesNotWedgeTheServer) {
   constexpr std::uint32_t kStallDomain = kDomain + 1;
   const std::string partition = test::unique_partition();
@@ -362,7 +384,7 @@ TEST(Flood, AClientThatStopsTakingItsRepliesDoesNotWedgeTheServer) {
   EXPECT_EQ(a.tally.wrong, 0u);
 
   // B got every reply it was owed.
-  const auto b = flood.wait_for(kPatience + 10s);
+  const auto b = flood.wait_for(4 * kPatience + 10s);  // its longest wait, 4 × its patience
   ASSERT_TRUE(b.has_value()) << "the second client was still waiting for its replies";
   EXPECT_EQ(b->code, 0) << flood.out();
 
@@ -414,6 +436,7 @@ TEST(Flood, PastItsLimitOfHeldRepliesTheServerShedsCountsAndRecovers) {
   std::thread a_taker([&] {
     stalled.take_replies([&] { return a_done.load(); },
                          [&](const wire::PlanReplyMsg& r) {
+                           if (r.request_id == kWarmUpId) return;  // as in take_until_answered
                            std::lock_guard lock(a_mutex);
                            a_tally.count(r, StatusCode::unknown_map);
                          });
@@ -424,11 +447,14 @@ TEST(Flood, PastItsLimitOfHeldRepliesTheServerShedsCountsAndRecovers) {
   };
 
   const auto b_exit = flood.wait_for(kPatience);
-  unsigned long long b_written = 0, b_answered = 0, b_duplicated = 0, b_wrong = 0;
+  unsigned long long b_written = 0, b_answered = 0, b_duplicated = 0, b_wrong = 0, b_first = 0,
+                     b_shed_reported = 0;
   const std::string b_said = last_line(flood.out());
   const int b_fields =
-      std::sscanf(b_said.c_str(), "written %llu answered %llu duplicated %llu wrong %llu",
-                  &b_written, &b_answered, &b_duplicated, &b_wrong);
+      std::sscanf(b_said.c_str(),
+                  "written %llu answered %llu duplicated %llu wrong %llu first_unanswered %llu "
+                  "shed_reported %llu",
+                  &b_written, &b_answered, &b_duplicated, &b_wrong, &b_first, &b_shed_reported);
 
   // What the server shed is exactly what A and B were not answered, and its status says so.
   const auto unanswered = [&] {
@@ -437,12 +463,14 @@ TEST(Flood, PastItsLimitOfHeldRepliesTheServerShedsCountsAndRecovers) {
   std::uint64_t last_shed = 0;
   const auto status = polite.await_status([&](const wire::ServerStatusMsg& s) {
     last_shed = s.shed;
-    return b_fields == 4 && s.shed >= unanswered();
+    return b_fields == 6 && s.shed >= unanswered();
   });
   a_done = true;
   a_taker.join();
   ASSERT_TRUE(b_exit.has_value()) << "the second client did not finish";
-  ASSERT_EQ(b_fields, 4) << flood.out();
+  ASSERT_EQ(b_fields, 6) << flood.out();
+  // The status went on while the reply writer waited (B, in its own process, read it then).
+  EXPECT_GT(b_shed_reported, 0u) << "no status reported shedding while it happened";
   EXPECT_EQ(b_duplicated, 0u);
   EXPECT_EQ(b_wrong, 0u);
   EXPECT_LT(b_answered, b_written) << "nothing was shed: 200 held replies were never reached";
