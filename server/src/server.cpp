@@ -126,6 +126,22 @@ constexpr auto kReaderPatience = 500ms;
 /// Set on the DDS thread, which relieves intake while one of its replies waits.
 thread_local bool t_dds_thread = false;
 
+/// The 12-byte GUID prefix that a client's reply reader shares with its request writer (one
+/// participant).
+using ReaderPrefix = std::array<std::uint8_t, 12>;
+
+ReaderPrefix prefix_of(const wire::Guid& client) {
+  ReaderPrefix prefix;
+  std::copy_n(client.begin(), prefix.size(), prefix.begin());
+  return prefix;
+}
+
+bool has_reader(const std::vector<wire::Guid>& readers, const ReaderPrefix& prefix) {
+  return std::any_of(readers.begin(), readers.end(), [&](const wire::Guid& g) {
+    return std::equal(prefix.begin(), prefix.end(), g.begin());
+  });
+}
+
 void check_options(const ServerOptions& o) {
   auto fail = [](const std::string& what) {
     throw std::invalid_argument("ServerOptions: " + what);
@@ -280,11 +296,21 @@ class Server::Impl {
   /// Writes a reply; a failed write (client gone, writes timing out) is logged and counted. Under
   /// IntakeLock the reply is queued for the DDS thread instead (flush_deferred()).
   void send(wire::PlanReplyMsg& reply);
+  /// Writes a reply once the reply writer has matched a reader of its client's participant (see
+  /// await_client_reader): a worker waits for that; the DDS thread parks the reply instead
+  /// (write_parked), since it serves every client.
   void write_reply(wire::PlanReplyMsg& reply);
+  void write_now(wire::PlanReplyMsg& reply);
   /// Waits (kReaderPatience at most, once per client participant) until the reply writer has
   /// matched a reader of `client`'s participant: a reply written before is delivered to no one.
   /// Worker threads only.
   void await_client_reader(const wire::Guid& client);
+  /// Whether a reader of this participant was matched, or looked for until kReaderPatience.
+  bool reader_settled(const ReaderPrefix& prefix);
+  void remember_reader(const wire::Guid& client, bool found);
+  /// Writes the parked replies whose client's reader is now matched or whose patience is over;
+  /// all of them with `all`. DDS thread only.
+  void write_parked(bool all);
 
   ServerOptions options_;
   wire::Limits limits_;
@@ -352,6 +378,12 @@ class Server::Impl {
   // has matched, and those waited for in vain (their replies are written without waiting again).
   std::mutex readers_mutex_;
   std::set<std::array<std::uint8_t, 12>> readers_matched_, readers_missing_;
+  // The DDS thread's replies to clients whose reader is not matched yet (DDS thread only).
+  struct Parked {
+    wire::PlanReplyMsg reply;
+    Clock::time_point until;
+  };
+  std::vector<Parked> parked_;
 
   // For the periodic summary and the shedding log (DDS thread only).
   Clock::time_point last_summary_{};
@@ -525,6 +557,8 @@ void Server::Impl::run_dds() {
     try {
       auto wake_at = next_status_;
       if (requests_left) wake_at = Clock::now();
+      // Parked replies: their readers' discovery is looked at every few ms.
+      if (!parked_.empty()) wake_at = std::min(wake_at, Clock::now() + 2ms);
       if (const auto d = board_.next_deadline()) wake_at = std::min(wake_at, *d);
       if (phase == Phase::draining && !grace_over) wake_at = std::min(wake_at, grace_end);
       if (phase == Phase::serving && stop_requested_.load()) wake_at = Clock::now();
@@ -559,6 +593,7 @@ void Server::Impl::run_dds() {
         }
       }
       take_cancels();
+      write_parked(false);
       const auto now = Clock::now();
       expire_queued(now);
       if (now >= next_status_) {
@@ -604,12 +639,14 @@ void Server::Impl::run_dds() {
     }
     requests_.reset();
     take_cancels();
+    write_parked(true);
     wire::ServerStatusMsg key;
     key.server_id = options_.server_id;
     status_->dispose(key);
   } catch (const std::exception& e) {
     spdlog::error("while stopping: {}", e.what());
     flush_deferred();  // what was deferred before the failure is still answered
+    write_parked(true);
   }
   const ServerCounters c = counters();
   spdlog::info(
@@ -1014,59 +1051,99 @@ void Server::Impl::send(wire::PlanReplyMsg& reply) {
   write_reply(reply);
 }
 
+bool Server::Impl::reader_settled(const ReaderPrefix& prefix) {
+  std::lock_guard lock(readers_mutex_);
+  return readers_matched_.contains(prefix) || readers_missing_.contains(prefix);
+}
+
+void Server::Impl::remember_reader(const wire::Guid& client, bool found) {
+  const ReaderPrefix prefix = prefix_of(client);
+  std::lock_guard lock(readers_mutex_);
+  // Forgotten past 4096, so that departed clients do not pile up (those still here are looked
+  // up again at their next reply).
+  if (readers_matched_.size() + readers_missing_.size() > 4096) {
+    readers_matched_.clear();
+    readers_missing_.clear();
+  }
+  if (found) {
+    readers_matched_.insert(prefix);
+  } else if (readers_missing_.insert(prefix).second) {
+    spdlog::debug("replies to {}: no reader of its participant matched after {} ms; written anyway",
+                  short_id(client), kReaderPatience.count());
+  }
+}
+
 void Server::Impl::await_client_reader(const wire::Guid& client) {
   // Discovery is per endpoint: the server can hold a client's request (its writer is known here)
   // before it has matched that client's reply reader, whose announcement may come later (a lost
   // datagram is sent again a heartbeat later); a reliable volatile reply written meanwhile
   // reaches no one. Seen as a first plan after wait_for_server that never got its reply.
-  using Prefix = std::array<std::uint8_t, 12>;
-  Prefix prefix;
-  std::copy_n(client.begin(), prefix.size(), prefix.begin());
-  {
-    std::lock_guard lock(readers_mutex_);
-    if (readers_matched_.contains(prefix) || readers_missing_.contains(prefix)) return;
-  }
+  const ReaderPrefix prefix = prefix_of(client);
+  if (reader_settled(prefix)) return;
   const auto deadline = Clock::now() + kReaderPatience;
   for (;;) {
-    const std::vector<wire::Guid> readers = replies_->matched_reader_guids();
-    const bool found = std::any_of(readers.begin(), readers.end(), [&](const wire::Guid& g) {
-      return std::equal(prefix.begin(), prefix.end(), g.begin());
-    });
-    const bool late = Clock::now() >= deadline;
-    if (found || late) {
-      std::lock_guard lock(readers_mutex_);
-      // Forgotten past 4096, so that departed clients do not pile up (those still here are
-      // looked up again at their next reply).
-      if (readers_matched_.size() + readers_missing_.size() > 4096) {
-        readers_matched_.clear();
-        readers_missing_.clear();
-      }
-      if (found) {
-        readers_matched_.insert(prefix);
-      } else {
-        readers_missing_.insert(prefix);
-        spdlog::debug(
-            "reply to {}: no reader of its participant matched after {} ms; written anyway",
-            short_id(client), kReaderPatience.count());
-      }
+    const bool found = has_reader(replies_->matched_reader_guids(), prefix);
+    if (found || Clock::now() >= deadline) {
+      remember_reader(client, found);
       return;
     }
     std::this_thread::sleep_for(1ms);
   }
 }
 
+void Server::Impl::write_parked(bool all) {
+  if (parked_.empty()) return;
+  std::vector<wire::Guid> readers;
+  try {
+    readers = replies_->matched_reader_guids();
+  } catch (const std::exception& e) {
+    spdlog::debug("parked replies: matched readers unknown: {}", e.what());
+    all = true;
+  }
+  const auto now = Clock::now();
+  std::vector<Parked> ready, waiting;
+  for (Parked& p : parked_) {
+    const ReaderPrefix prefix = prefix_of(p.reply.client_id);
+    const bool found = has_reader(readers, prefix);
+    if (found || now >= p.until) remember_reader(p.reply.client_id, found);
+    if (all || found || now >= p.until || reader_settled(prefix)) {
+      ready.push_back(std::move(p));
+    } else {
+      waiting.push_back(std::move(p));
+    }
+  }
+  parked_.swap(waiting);
+  for (Parked& p : ready)
+    write_now(p.reply);
+}
+
 void Server::Impl::write_reply(wire::PlanReplyMsg& reply) {
   reply.server_id = options_.server_id;
-  // Workers only: the DDS thread takes every client's requests, and holding it up for one client's
-  // discovery (or for a client that left, whose reader never comes) would hold up all of them.
-  // Intake's replies come at once after the request, so they race discovery all the same; a
-  // client that gets none sends again after its timeout.
+  // A worker waits for its client's reader; the DDS thread takes every client's requests, and
+  // holding it up for one client's discovery (or for a client that left, whose reader never
+  // comes) would hold up all of them: it parks the reply and writes it from its loop once the
+  // reader is matched or kReaderPatience has passed (write_parked). Intake's replies come at
+  // once after the request, so they race discovery most: a flood's first 2,000 refusals under
+  // TSan all went before the server knew the flooder's reader, and reached no one.
   try {
-    if (!t_dds_thread) await_client_reader(reply.client_id);
+    if (!t_dds_thread) {
+      await_client_reader(reply.client_id);
+    } else if (const ReaderPrefix prefix = prefix_of(reply.client_id); !reader_settled(prefix)) {
+      if (has_reader(replies_->matched_reader_guids(), prefix)) {
+        remember_reader(reply.client_id, true);
+      } else {
+        parked_.push_back({std::move(reply), Clock::now() + kReaderPatience});
+        return;
+      }
+    }
   } catch (const std::exception& e) {
     spdlog::debug("reply to {}:{}: matched readers unknown: {}", short_id(reply.client_id),
                   reply.request_id, e.what());
   }
+  write_now(reply);
+}
+
+void Server::Impl::write_now(wire::PlanReplyMsg& reply) {
   struct Announce {  // after the write, and on every path out of it
     Impl* self;
     ~Announce() { self->changed(); }
