@@ -188,6 +188,41 @@ TEST(Server, MapsByReference) {
 // does not order samples of two writers (a map's fragment resent, a delivery queue), so a few of
 // the 20 may still find the map not there yet; without the listener's look at the map topic first,
 // every one did.
+// Discovery is per endpoint: the server can hold a client's request before it has matched that
+// client's reply reader. An intake reply (here: unknown map, refused at once) written then would
+// reach no one; the server parks it, up to 500 ms, until the reader is matched.
+TEST(Server, AReplyMadeAtIntakeWaitsForItsClientsReaderToBeMatched) {
+  const std::string partition = test::unique_partition();
+  constexpr std::uint32_t domain = kDomain + 20;
+  Server server(options_for(domain, partition));
+  server.start();
+  wire::EndpointOptions where;
+  where.partitions = {partition};
+  wire::dds::Participant participant(domain);
+  wire::RequestWriter requests(participant, where);
+  ASSERT_TRUE(requests.wait_for_readers(1, kPatience));
+  wire::PlanRequestMsg msg = wire::to_request(core::Query{}, wire::MapRefMsg{"no-such-map", 0}, 0);
+  msg.request_id = 1;
+  requests.write(msg);
+  std::this_thread::sleep_for(100ms);  // refused by now; the client's reply reader comes only now
+  wire::EndpointOptions mine = where;
+  mine.client_id = requests.guid();
+  wire::ReplyReader replies(participant, mine);
+  wire::dds::WaitSet waitset(participant);
+  waitset.attach(replies.condition(), 1);
+  std::vector<wire::Received<wire::PlanReplyMsg>> got;
+  for (auto until = std::chrono::steady_clock::now() + 5s;
+       got.empty() && std::chrono::steady_clock::now() < until;) {
+    waitset.wait(100ms);
+    replies.take(got);
+  }
+  ASSERT_EQ(got.size(), 1u) << "the refusal was written before its reader was matched, to no one";
+  EXPECT_EQ(got[0].msg.request_id, 1u);
+  EXPECT_EQ(got[0].msg.status, StatusCode::unknown_map) << got[0].msg.message;
+  server.request_stop();
+  server.wait();
+}
+
 TEST(Server, ARequestSentRightAfterItsMapIsPlannedOnIt) {
   Harness h(kDomain + 19);
   ASSERT_TRUE(h.connected);
