@@ -49,26 +49,7 @@ int run(std::uint32_t domain, const std::string& partition, std::chrono::duratio
     return 2;
   }
 
-  std::mutex m;
-  rstar::server::test::ReplyTally tally;        // under m: grown by the writer before each write
-  Clock::time_point last_reply = Clock::now();  // under m
-  auto answered = [&] {
-    std::lock_guard lock(m);
-    return tally.answered;
-  };
-  auto quiet_since = [&] {
-    std::lock_guard lock(m);
-    return last_reply;
-  };
-  std::atomic<bool> done{false};
-  std::thread receiver([&] {
-    client.take_replies([&] { return done.load(); },
-                        [&](const wire::PlanReplyMsg& r) {
-                          std::lock_guard lock(m);
-                          last_reply = Clock::now();
-                          tally.count(r, wire::StatusCode::unknown_map);
-                        });
-  });
+  rstar::server::test::ReplyTaker taker(client, wire::StatusCode::unknown_map);
 
   const wire::PlanRequestMsg unknown =
       wire::to_request(rstar::core::Query{}, wire::MapRefMsg{"no-such-map", 0}, 0);
@@ -79,10 +60,7 @@ int run(std::uint32_t domain, const std::string& partition, std::chrono::duratio
     if (written % 64 == 0) shed_reported = std::max(shed_reported, client.most_shed_reported());
     wire::PlanRequestMsg msg = unknown;
     msg.request_id = written + 1;
-    {
-      std::lock_guard lock(m);
-      tally.expect(msg.request_id);
-    }
+    taker.expect(msg.request_id);
     try {
       client.requests().write(msg);
       if (++written == kFlooding) {
@@ -97,12 +75,11 @@ int run(std::uint32_t domain, const std::string& partition, std::chrono::duratio
   // (a server that shed some never answers them), or four times that in all.
   const auto flood_end = Clock::now();
   const auto give_up = flood_end + 4 * patience;
-  while (answered() < written && Clock::now() < give_up &&
-         Clock::now() - std::max(flood_end, quiet_since()) < patience)
+  while (taker.answered() < written && Clock::now() < give_up &&
+         Clock::now() - std::max(flood_end, taker.last_reply()) < patience)
     std::this_thread::sleep_for(10ms);
   std::this_thread::sleep_for(500ms);  // a second copy of a reply would arrive by now
-  done = true;
-  receiver.join();
+  const rstar::server::test::ReplyTally tally = taker.finish();
   std::size_t first_unanswered = 0;  // 0: none
   for (std::size_t id = 1; id <= written && first_unanswered == 0; ++id)
     if (tally.seen[id] == 0) first_unanswered = id;

@@ -5,10 +5,13 @@
 // No GoogleTest here: flood_peer is a plain program.
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
+#include <mutex>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "rstar/wire/dds.hpp"
@@ -17,13 +20,25 @@
 
 namespace rstar::server::test {
 
+/// Endpoints in this partition.
+inline wire::EndpointOptions in_partition(const std::string& partition) {
+  wire::EndpointOptions o;
+  o.partitions = {partition};
+  return o;
+}
+/// The same endpoints, a reply reader among them filtered to `client`'s replies.
+inline wire::EndpointOptions for_client(wire::EndpointOptions o, const wire::Guid& client) {
+  o.client_id = client;
+  return o;
+}
+
 class RawClient {
  public:
   RawClient(std::uint32_t domain, const std::string& partition)
       : participant_(domain),
-        where_(where(partition)),
+        where_(in_partition(partition)),
         requests_(participant_, where_),
-        replies_(participant_, mine(where_, requests_.guid())),
+        replies_(participant_, for_client(where_, requests_.guid())),
         status_(participant_, where_) {}
 
   /// Waits until a server's request reader and reply writer match.
@@ -62,16 +77,6 @@ class RawClient {
   }
 
  private:
-  static wire::EndpointOptions where(const std::string& partition) {
-    wire::EndpointOptions o;
-    o.partitions = {partition};
-    return o;
-  }
-  static wire::EndpointOptions mine(wire::EndpointOptions o, const wire::Guid& id) {
-    o.client_id = id;
-    return o;
-  }
-
   wire::dds::Participant participant_;
   wire::EndpointOptions where_;
   wire::RequestWriter requests_;
@@ -97,6 +102,58 @@ struct ReplyTally {
       ++answered;
     }
   }
+};
+
+/// Takes a RawClient's replies on a thread of its own until finish() (or destruction), counting
+/// them in a ReplyTally that expects `expected` for requests 1..n; replies to `ignored_id` (a
+/// request outside that count) are passed over.
+class ReplyTaker {
+ public:
+  ReplyTaker(RawClient& client, wire::StatusCode expected, std::size_t n = 0,
+             std::uint64_t ignored_id = 0) {
+    tally_.expect(n);
+    thread_ = std::thread([this, &client, expected, ignored_id] {
+      client.take_replies([this] { return done_.load(); },
+                          [&](const wire::PlanReplyMsg& r) {
+                            if (ignored_id != 0 && r.request_id == ignored_id) return;
+                            std::lock_guard lock(mutex_);
+                            last_reply_ = std::chrono::steady_clock::now();
+                            tally_.count(r, expected);
+                          });
+    });
+  }
+  ~ReplyTaker() { finish(); }
+  ReplyTaker(const ReplyTaker&) = delete;
+  ReplyTaker& operator=(const ReplyTaker&) = delete;
+
+  /// Requests 1..n are expected from now on.
+  void expect(std::size_t n) {
+    std::lock_guard lock(mutex_);
+    tally_.expect(n);
+  }
+  std::size_t answered() const {
+    std::lock_guard lock(mutex_);
+    return tally_.answered;
+  }
+  /// When the last reply counted arrived (construction, before the first).
+  std::chrono::steady_clock::time_point last_reply() const {
+    std::lock_guard lock(mutex_);
+    return last_reply_;
+  }
+  /// Stops taking; the tally as it stands then.
+  ReplyTally finish() {
+    done_ = true;
+    if (thread_.joinable()) thread_.join();
+    std::lock_guard lock(mutex_);
+    return tally_;
+  }
+
+ private:
+  mutable std::mutex mutex_;
+  ReplyTally tally_;  // under mutex_
+  std::chrono::steady_clock::time_point last_reply_ = std::chrono::steady_clock::now();
+  std::atomic<bool> done_{false};
+  std::thread thread_;
 };
 
 }  // namespace rstar::server::test

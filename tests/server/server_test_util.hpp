@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "raw_client.hpp"
 #include "rstar/core/grid.hpp"
 #include "rstar/core/planner.hpp"
 #include "rstar/wire/convert.hpp"
@@ -40,9 +41,9 @@ class TestClient {
  public:
   TestClient(std::uint32_t domain, const std::string& partition)
       : participant_(domain),
-        where_(options(partition)),
+        where_(in_partition(partition)),
         requests_(participant_, where_),
-        replies_(participant_, filtered(where_, requests_.guid())),
+        replies_(participant_, for_client(where_, requests_.guid())),
         cancels_(participant_, where_),
         maps_(participant_, where_),
         status_(participant_, where_) {}
@@ -158,15 +159,6 @@ class TestClient {
   }
 
  private:
-  static wire::EndpointOptions options(const std::string& partition) {
-    wire::EndpointOptions o;
-    o.partitions = {partition};
-    return o;
-  }
-  static wire::EndpointOptions filtered(wire::EndpointOptions o, const wire::Guid& id) {
-    o.client_id = id;
-    return o;
-  }
   void drain() {
     std::vector<wire::Received<wire::PlanReplyMsg>> got;
     while (replies_.take(got) > 0) {

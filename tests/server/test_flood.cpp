@@ -46,6 +46,17 @@ std::size_t flood_size() {
   return 100'000;
 }
 
+/// rstar-server as a process of its own, one worker, on this domain and partition, with `extra`
+/// options; warnings and errors only.
+ChildProcess start_server(std::uint32_t domain, const std::string& partition,
+                          const std::vector<std::string>& extra = {}) {
+  std::vector<std::string> argv = {
+      RSTAR_SERVER_BINARY, "--domain", std::to_string(domain), "--partition", partition,
+      "--workers",         "1",        "--log-level",          "warn"};
+  argv.insert(argv.end(), extra.begin(), extra.end());
+  return ChildProcess({.argv = std::move(argv)});
+}
+
 /// The hostile requests, each wrong in its own way, and the status each must get.
 struct Hostile {
   wire::PlanRequestMsg msg;
@@ -114,9 +125,8 @@ std::vector<Hostile> hostile_kinds() {
 
 TEST(Flood, EveryHostileRequestIsRefusedWhileAWellBehavedClientIsServedAndMemoryStaysFlat) {
   const std::string partition = test::unique_partition();
-  ChildProcess server({.argv = {RSTAR_SERVER_BINARY, "--domain", std::to_string(kDomain),
-                                "--partition", partition, "--workers", "1", "--queue", "64",
-                                "--max-cells", "1000000", "--log-level", "warn"}});
+  ChildProcess server =
+      start_server(kDomain, partition, {"--queue", "64", "--max-cells", "1000000"});
   ASSERT_GT(server.pid(), 0) << server.error();
 
   test::RawClient flooder(kDomain, partition);
@@ -312,33 +322,19 @@ std::string last_line(std::string out) {
 }
 
 /// A takes again: its replies, counted, until all `written` are answered (then 0.5 s more, for a
-/// second copy of one), or `quiet` passes without a reply once some came, or kPatience passes.
+/// second copy of one) or kPatience passes.
 struct Drained {
   test::ReplyTally tally;
   double seconds = 0;  ///< from the first take to the last reply
 };
-Drained take_until_answered(test::RawClient& a, std::size_t written,
-                            std::chrono::milliseconds quiet) {
-  Drained d;
-  d.tally.expect(written);
+Drained take_until_answered(test::RawClient& a, std::size_t written) {
   const auto taking = Clock::now();
-  const auto deadline = taking + kPatience;
-  auto last_reply = taking;
-  std::optional<Clock::time_point> all_at;
-  a.take_replies(
-      [&] {
-        const auto now = Clock::now();
-        if (!all_at && d.tally.answered == written) all_at = now;
-        return now >= deadline || (all_at && now - *all_at >= 500ms) ||
-               (d.tally.answered > 0 && now - last_reply >= quiet);
-      },
-      [&](const wire::PlanReplyMsg& r) {
-        if (r.request_id == kWarmUpId) return;  // a second answer to a re-sent first request
-        last_reply = Clock::now();
-        d.tally.count(r, StatusCode::unknown_map);
-      });
-  d.seconds = std::chrono::duration<double>(last_reply - taking).count();
-  return d;
+  test::ReplyTaker taker(a, StatusCode::unknown_map, written, kWarmUpId);
+  while (taker.answered() < written && Clock::now() - taking < kPatience)
+    std::this_thread::sleep_for(5ms);
+  std::this_thread::sleep_for(500ms);
+  const double seconds = std::chrono::duration<double>(taker.last_reply() - taking).count();
+  return {taker.finish(), seconds};
 }
 
 // A client that stops taking its replies holds the server's reply writer back (DDS reliability
@@ -353,9 +349,7 @@ Drained take_until_answered(test::RawClient& a, std::size_t written,
 TEST(Flood, AClientThatStopsTakingItsRepliesDoesNotWedgeTheServer) {
   constexpr std::uint32_t kStallDomain = kDomain + 1;
   const std::string partition = test::unique_partition();
-  ChildProcess server(
-      {.argv = {RSTAR_SERVER_BINARY, "--domain", std::to_string(kStallDomain), "--partition",
-                partition, "--workers", "1", "--queue", "64", "--log-level", "warn"}});
+  ChildProcess server = start_server(kStallDomain, partition, {"--queue", "64"});
   ASSERT_GT(server.pid(), 0) << server.error();
 
   test::RawClient stalled(kStallDomain, partition);
@@ -377,7 +371,7 @@ TEST(Flood, AClientThatStopsTakingItsRepliesDoesNotWedgeTheServer) {
   std::this_thread::sleep_for(3s);  // the rest of its 3 s
 
   // A takes again: every request it wrote is answered, once.
-  const Drained a = take_until_answered(stalled, written, kPatience);
+  const Drained a = take_until_answered(stalled, written);
   EXPECT_EQ(a.tally.answered, written)
       << "the server stopped answering A after " << a.tally.answered;
   EXPECT_EQ(a.tally.duplicated, 0u);
@@ -409,10 +403,9 @@ TEST(Flood, AClientThatStopsTakingItsRepliesDoesNotWedgeTheServer) {
 TEST(Flood, PastItsLimitOfHeldRepliesTheServerShedsCountsAndRecovers) {
   constexpr std::uint32_t kShedDomain = kDomain + 3;
   const std::string partition = test::unique_partition();
-  ChildProcess server(
-      {.argv = {RSTAR_SERVER_BINARY, "--domain", std::to_string(kShedDomain), "--partition",
-                partition, "--workers", "1", "--queue", "64", "--max-held-replies", "200",
-                "--status-period-ms", "100", "--log-level", "warn"}});
+  ChildProcess server =
+      start_server(kShedDomain, partition,
+                   {"--queue", "64", "--max-held-replies", "200", "--status-period-ms", "100"});
   ASSERT_GT(server.pid(), 0) << server.error();
 
   test::RawClient stalled(kShedDomain, partition);
@@ -429,22 +422,7 @@ TEST(Flood, PastItsLimitOfHeldRepliesTheServerShedsCountsAndRecovers) {
 
   // A takes again, from now to the end (its requests written after the limit was reached were
   // shed too), so that its reader never fills and holds up this process's receive thread.
-  std::mutex a_mutex;
-  test::ReplyTally a_tally;  // under a_mutex
-  a_tally.expect(written);
-  std::atomic<bool> a_done{false};
-  std::thread a_taker([&] {
-    stalled.take_replies([&] { return a_done.load(); },
-                         [&](const wire::PlanReplyMsg& r) {
-                           if (r.request_id == kWarmUpId) return;  // as in take_until_answered
-                           std::lock_guard lock(a_mutex);
-                           a_tally.count(r, StatusCode::unknown_map);
-                         });
-  });
-  const auto a_answered = [&] {
-    std::lock_guard lock(a_mutex);
-    return a_tally.answered;
-  };
+  test::ReplyTaker a_taker(stalled, StatusCode::unknown_map, written, kWarmUpId);
 
   const auto b_exit = flood.wait_for(kPatience);
   unsigned long long b_written = 0, b_answered = 0, b_duplicated = 0, b_wrong = 0, b_first = 0,
@@ -458,15 +436,14 @@ TEST(Flood, PastItsLimitOfHeldRepliesTheServerShedsCountsAndRecovers) {
 
   // What the server shed is exactly what A and B were not answered, and its status says so.
   const auto unanswered = [&] {
-    return static_cast<std::uint64_t>(written - a_answered() + (b_written - b_answered));
+    return static_cast<std::uint64_t>(written - a_taker.answered() + (b_written - b_answered));
   };
   std::uint64_t last_shed = 0;
   const auto status = polite.await_status([&](const wire::ServerStatusMsg& s) {
     last_shed = s.shed;
     return b_fields == 6 && s.shed >= unanswered();
   });
-  a_done = true;
-  a_taker.join();
+  const test::ReplyTally a_tally = a_taker.finish();
   ASSERT_TRUE(b_exit.has_value()) << "the second client did not finish";
   ASSERT_EQ(b_fields, 6) << flood.out();
   // The status went on while the reply writer waited (B, in its own process, read it then).
@@ -504,9 +481,7 @@ TEST(Flood, PastItsLimitOfHeldRepliesTheServerShedsCountsAndRecovers) {
 TEST(Flood, MapsFromSeveralClientsBeyondTheMapLimitDoNotStopTheServer) {
   constexpr std::uint32_t kMapDomain = kDomain + 2;
   const std::string partition = test::unique_partition();
-  ChildProcess server(
-      {.argv = {RSTAR_SERVER_BINARY, "--domain", std::to_string(kMapDomain), "--partition",
-                partition, "--workers", "1", "--log-level", "warn"}});
+  ChildProcess server = start_server(kMapDomain, partition);
   ASSERT_GT(server.pid(), 0) << server.error();
   TestClient a(kMapDomain, partition), b(kMapDomain, partition);
   ASSERT_TRUE(a.connect());

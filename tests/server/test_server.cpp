@@ -196,8 +196,7 @@ TEST(Server, AReplyMadeAtIntakeWaitsForItsClientsReaderToBeMatched) {
   constexpr std::uint32_t domain = kDomain + 20;
   Server server(options_for(domain, partition));
   server.start();
-  wire::EndpointOptions where;
-  where.partitions = {partition};
+  const wire::EndpointOptions where = test::in_partition(partition);
   wire::dds::Participant participant(domain);
   wire::RequestWriter requests(participant, where);
   ASSERT_TRUE(requests.wait_for_readers(1, kPatience));
@@ -205,9 +204,7 @@ TEST(Server, AReplyMadeAtIntakeWaitsForItsClientsReaderToBeMatched) {
   msg.request_id = 1;
   requests.write(msg);
   std::this_thread::sleep_for(100ms);  // refused by now; the client's reply reader comes only now
-  wire::EndpointOptions mine = where;
-  mine.client_id = requests.guid();
-  wire::ReplyReader replies(participant, mine);
+  wire::ReplyReader replies(participant, test::for_client(where, requests.guid()));
   wire::dds::WaitSet waitset(participant);
   waitset.attach(replies.condition(), 1);
   std::vector<wire::Received<wire::PlanReplyMsg>> got;
