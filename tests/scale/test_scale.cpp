@@ -382,7 +382,9 @@ TEST(Scale, AClientKilledMidRunLeavesNothingBehindOnTheServer) {
   // 3001² grid), on the 2 s lease: its queue is long when it dies. Its requests' deadline is
   // the server's longest (60 s): with the default 5 s, a queue whose requests are all older
   // than 3 s (a slow build, whose load client waits for replies with its window full) expires
-  // within the lease, and nothing is left to drop (seen once under ASan).
+  // within the lease, and nothing is left to drop (seen once under ASan). The client is killed
+  // once 40 requests are queued: with 10 the one worker planned them all within the lease in 1
+  // of 5 ASan runs on a loaded machine (CI's ASan job saw it too), and nothing was left to drop.
   ChildProcess load({.argv = {RSTAR_CLIENT_BINARY,
                               "load",
                               "--domain",
@@ -399,7 +401,7 @@ TEST(Scale, AClientKilledMidRunLeavesNothingBehindOnTheServer) {
                               "-a",
                               "astar",
                               "-c",
-                              "48",
+                              "60",
                               "-d",
                               "120",
                               "--timeout-ms",
@@ -417,7 +419,7 @@ TEST(Scale, AClientKilledMidRunLeavesNothingBehindOnTheServer) {
   };
   ASSERT_TRUE(eventually([&] {
     const auto s = status();
-    return s && s->queue_depth >= 10 && s->clients == 1;
+    return s && s->queue_depth >= 40 && s->clients == 1;
   })) << "the load client's work never queued up";
   load.kill();
   const auto killed_at = Clock::now();
