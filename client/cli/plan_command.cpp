@@ -87,9 +87,9 @@ int run_plan(const PlanCommand& command, Context& context) {
     if (!service) return kExitUnavailable;
     client::Result reply = service->plan(make_request(query, grid, command.planner),
                                          reply_wait(command.connection, command.planner));
-    context.log.debug("plan over DDS: {} from '{}', latency {} us, queue wait {} us",
+    context.log.debug("plan over DDS: {} from '{}', latency {} us, transit {} us, queue wait {} us",
                       client::to_string(reply.status), reply.server_id, reply.latency.count(),
-                      reply.queue_wait.count());
+                      reply.transit.count(), reply.queue_wait.count());
     const client::Status status = reply.status;
     const std::string failure = failure_text(reply);
     std::optional<core::PlanResult> planned = to_plan_result(std::move(reply));

@@ -21,17 +21,18 @@ using Clock = std::chrono::steady_clock;
 using namespace std::chrono_literals;
 
 void write_table(std::ostream& out, const std::vector<client::ServerInfo>& servers) {
-  const std::vector<std::string> header = {"SERVER", "HOST",      "PID",      "VERSION",  "WORKERS",
-                                           "QUEUE",  "IN_FLIGHT", "SERVED",   "REJECTED", "SHED",
-                                           "P50_US", "P99_US",    "MAX_CELLS"};
+  const std::vector<std::string> header = {
+      "SERVER",   "HOST", "PID",       "VERSION", "WORKERS", "QUEUE",     "IN_FLIGHT", "SERVED",
+      "REJECTED", "SHED", "FORBIDDEN", "P50_US",  "P99_US",  "MAX_CELLS", "MEMORY_MB"};
   std::vector<std::vector<std::string>> rows;
   for (const client::ServerInfo& s : servers) {
-    rows.push_back({s.id, s.host, std::to_string(s.pid), s.version, std::to_string(s.workers),
-                    std::to_string(s.queue_depth) + "/" + std::to_string(s.queue_capacity),
-                    std::to_string(s.in_flight), std::to_string(s.served),
-                    std::to_string(s.rejected), std::to_string(s.shed),
-                    std::to_string(s.latency_p50_us), std::to_string(s.latency_p99_us),
-                    std::to_string(s.max_cells)});
+    rows.push_back(
+        {s.id, s.host, std::to_string(s.pid), s.version, std::to_string(s.workers),
+         std::to_string(s.queue_depth) + "/" + std::to_string(s.queue_capacity),
+         std::to_string(s.in_flight), std::to_string(s.served), std::to_string(s.rejected),
+         std::to_string(s.shed), std::to_string(s.forbidden), std::to_string(s.latency_p50_us),
+         std::to_string(s.latency_p99_us), std::to_string(s.max_cells),
+         std::to_string(s.memory_in_use >> 20) + "/" + std::to_string(s.memory_budget >> 20)});
   }
   std::vector<std::size_t> widths(header.size());
   for (std::size_t c = 0; c < header.size(); ++c) {
@@ -75,7 +76,11 @@ void write_json(std::ostream& out, const std::vector<client::ServerInfo>& server
                     {"duplicates", s.duplicates},
                     {"abandoned", s.abandoned},
                     {"shed", s.shed},
-                    {"reply_failures", s.reply_failures}});
+                    {"reply_failures", s.reply_failures},
+                    {"forbidden", s.forbidden},
+                    {"maps_refused", s.maps_refused},
+                    {"memory_in_use", s.memory_in_use},
+                    {"memory_budget", s.memory_budget}});
   }
   out << list.dump(2) << '\n';
 }
@@ -127,7 +132,9 @@ CLI::App* add_status_command(CLI::App& app, StatusCommand& command) {
       "Columns: QUEUE is waiting/capacity; P50_US and P99_US are the server's request latency\n"
       "(arrival to reply) over its last window; MAX_CELLS the largest grid it accepts; SHED the\n"
       "requests it dropped unanswered because its limit of replies waiting to be written was\n"
-      "reached (0 unless a client stops taking its replies while others flood it).\n"
+      "reached (0 unless a client stops taking its replies while others flood it); FORBIDDEN\n"
+      "the requests and cancels it refused because their client id was not their sender's;\n"
+      "MEMORY_MB its committed memory (maps, held grids, workspaces) over its --max-memory.\n"
       "The figures are each server's first report after the command starts: it waits, within\n"
       "--wait-ms, up to one status period for it (1 s by default); a server that reports less\n"
       "often than --wait-ms is printed as it last reported. --cached prints the last at once.\n"

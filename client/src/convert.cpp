@@ -21,7 +21,8 @@ constexpr std::string_view kStatusNames[] = {"ok",
                                              "internal",
                                              "no_server",
                                              "lost",
-                                             "server_lost"};
+                                             "server_lost",
+                                             "forbidden"};
 
 // The wire's codes and the client's first thirteen statuses agree value for value.
 static_assert(static_cast<int>(Status::ok) == static_cast<int>(wire::StatusCode::ok));
@@ -31,7 +32,7 @@ static_assert(static_cast<int>(Status::busy) == static_cast<int>(wire::StatusCod
 static_assert(static_cast<int>(Status::unknown_map) ==
               static_cast<int>(wire::StatusCode::unknown_map));
 static_assert(static_cast<int>(Status::internal) == static_cast<int>(wire::StatusCode::internal));
-static_assert(std::size(kStatusNames) == static_cast<std::size_t>(Status::server_lost) + 1);
+static_assert(std::size(kStatusNames) == static_cast<std::size_t>(Status::forbidden) + 1);
 
 }  // namespace
 
@@ -71,6 +72,7 @@ OccupancyGrid to_occupancy(const core::Grid& grid) {
 namespace detail {
 
 Status from_wire(wire::StatusCode code) {
+  if (code == wire::StatusCode::forbidden) return Status::forbidden;
   const auto value = static_cast<std::uint8_t>(code);
   if (value > static_cast<std::uint8_t>(wire::StatusCode::internal)) return Status::internal;
   return static_cast<Status>(value);
@@ -148,6 +150,7 @@ Result to_result(wire::PlanReplyMsg&& reply) {
   r.telemetry = reply.telemetry;
   r.queue_wait = std::chrono::microseconds(reply.queue_wait_us);
   r.server_id = std::move(reply.server_id);
+  r.transit = std::chrono::microseconds(reply.transit_us);
   return r;
 }
 
@@ -173,6 +176,10 @@ ServerInfo to_server_info(const wire::ServerStatusMsg& s, std::int64_t source_ti
   info.abandoned = s.abandoned;
   info.shed = s.shed;
   info.reply_failures = s.reply_failures;
+  info.forbidden = s.forbidden;
+  info.maps_refused = s.maps_refused;
+  info.memory_in_use = s.memory_in_use;
+  info.memory_budget = s.memory_budget;
   info.updated_ns = source_time_ns;
   return info;
 }

@@ -38,6 +38,7 @@ static_assert(static_cast<int>(StatusCode::unknown_map) == rstar_STATUS_UNKNOWN_
 static_assert(static_cast<int>(StatusCode::grid_too_large) == rstar_STATUS_GRID_TOO_LARGE);
 static_assert(static_cast<int>(StatusCode::malformed) == rstar_STATUS_MALFORMED);
 static_assert(static_cast<int>(StatusCode::internal) == rstar_STATUS_INTERNAL);
+static_assert(static_cast<int>(StatusCode::forbidden) == rstar_STATUS_FORBIDDEN);
 
 // ---- Helpers ------------------------------------------------------------------------------------
 
@@ -213,6 +214,7 @@ void to_c(const PlanReplyMsg& msg, rstar_PlanReply& out) {
                    t.seed};
   out.queue_wait_us = msg.queue_wait_us;
   copy_string(out.server_id, msg.server_id, "server id");
+  out.transit_us = msg.transit_us;
 }
 
 void to_c(const CancelMsg& msg, rstar_Cancel& out) {
@@ -247,6 +249,10 @@ void to_c(const ServerStatusMsg& msg, rstar_ServerStatus& out) {
   out.abandoned = msg.abandoned;
   out.shed = msg.shed;
   out.reply_failures = msg.reply_failures;
+  out.forbidden = msg.forbidden;
+  out.maps_refused = msg.maps_refused;
+  out.memory_in_use = msg.memory_in_use;
+  out.memory_budget = msg.memory_budget;
 }
 
 // ---- C to messages ------------------------------------------------------------------------------
@@ -338,9 +344,10 @@ Validation from_c(const rstar_PlanReply& in, PlanReplyMsg& out) {
   o.seed = t.seed;
   out.queue_wait_us = in.queue_wait_us;
   out.server_id = read_string(in.server_id);
+  out.transit_us = in.transit_us;
 
   const std::int32_t status = raw_enum(in.status);
-  if (status < rstar_STATUS_OK || status > rstar_STATUS_INTERNAL) {
+  if (status < rstar_STATUS_OK || status > rstar_STATUS_FORBIDDEN) {
     out.status = StatusCode::internal;
     return Validation::fail(StatusCode::malformed,
                             "reply status " + std::to_string(status) + " is not a StatusCode");
@@ -394,6 +401,10 @@ Validation from_c(const rstar_ServerStatus& in, ServerStatusMsg& out) {
   out.abandoned = in.abandoned;
   out.shed = in.shed;
   out.reply_failures = in.reply_failures;
+  out.forbidden = in.forbidden;
+  out.maps_refused = in.maps_refused;
+  out.memory_in_use = in.memory_in_use;
+  out.memory_budget = in.memory_budget;
   return {};
 }
 

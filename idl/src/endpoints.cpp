@@ -328,6 +328,36 @@ std::vector<std::uint64_t> ReaderOf<Msg>::matched_writers() const {
 }
 
 template <class Msg>
+std::vector<MatchedWriter> ReaderOf<Msg>::matched_writer_guids() const {
+  const std::vector<dds_instance_handle_t> handles = matched_handles(
+      impl_->reader.handle(), dds_get_matched_publications, "dds_get_matched_publications");
+  std::vector<MatchedWriter> out;
+  out.reserve(handles.size());
+  for (const dds_instance_handle_t h : handles) {
+    // A writer that left since the list was made has no data: skipped.
+    dds_builtintopic_endpoint_t* e = dds_get_matched_publication_data(impl_->reader.handle(), h);
+    if (e == nullptr) continue;
+    MatchedWriter w{h, {}};
+    static_assert(sizeof(w.guid) == sizeof(e->key.v));
+    std::memcpy(w.guid.data(), e->key.v, w.guid.size());
+    dds_builtintopic_free_endpoint(e);
+    out.push_back(w);
+  }
+  return out;
+}
+
+template <class Msg>
+std::optional<Guid> ReaderOf<Msg>::matched_writer_guid(std::uint64_t publication) const {
+  dds_builtintopic_endpoint_t* e =
+      dds_get_matched_publication_data(impl_->reader.handle(), publication);
+  if (e == nullptr) return std::nullopt;
+  Guid g{};
+  std::memcpy(g.data(), e->key.v, g.size());
+  dds_builtintopic_free_endpoint(e);
+  return g;
+}
+
+template <class Msg>
 bool ReaderOf<Msg>::wait_for_writers(std::uint32_t count, std::chrono::nanoseconds timeout) const {
   return impl_->reader.wait_for_writers(count, timeout);
 }

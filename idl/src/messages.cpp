@@ -5,7 +5,7 @@
 namespace rstar::wire {
 namespace {
 
-constexpr std::array<std::string_view, 13> kStatusNames = {"ok",
+constexpr std::array<std::string_view, 14> kStatusNames = {"ok",
                                                            "no_path",
                                                            "start_invalid",
                                                            "goal_invalid",
@@ -17,7 +17,8 @@ constexpr std::array<std::string_view, 13> kStatusNames = {"ok",
                                                            "unknown_map",
                                                            "grid_too_large",
                                                            "malformed",
-                                                           "internal"};
+                                                           "internal",
+                                                           "forbidden"};
 
 // core::Status and the first seven StatusCodes agree value for value.
 static_assert(static_cast<int>(core::Status::ok) == static_cast<int>(StatusCode::ok));

@@ -38,9 +38,12 @@ enum class Status : std::uint8_t {
   /// the server it was sent to went away (liveliness lost, status disposed) and no other live
   /// server could take it before the deadline
   server_lost,
+  /// the server refused to act: the request's client id is not its sender's (a request written
+  /// by hand with another participant's id); never retried
+  forbidden,
 };
 
-/// "ok", "no_path", ..., "no_server", "lost", "server_lost".
+/// "ok", "no_path", ..., "no_server", "lost", "server_lost", "forbidden".
 std::string_view to_string(Status status);
 /// The planning outcome for the first seven statuses; nullopt for the service's and the client's.
 std::optional<core::Status> to_core(Status status);
@@ -114,6 +117,10 @@ struct Result {
   /// How often the request was re-sent (same ids) to another server because the one it was
   /// sent to went away: 0 when the first server answered.
   std::uint32_t failovers = 0;
+  /// The request's time in transit, from its source timestamp (this client's clock) to its
+  /// arrival at the server (the server's clock): only as exact as the two clocks agree; -1 when
+  /// the server could not tell, 0 from a server that predates it. A large inline grid shows here.
+  std::chrono::microseconds transit{0};
 
   bool ok() const { return status == Status::ok; }
 };
@@ -144,6 +151,13 @@ struct ServerInfo {
   /// server, and on one that predates this field.
   std::uint64_t shed = 0;
   std::uint64_t reply_failures = 0;  ///< replies DDS did not accept (client gone, write timed out)
+  /// Requests and cancels it refused because their client id was not their sender's.
+  std::uint64_t forbidden = 0;
+  /// Map samples it refused: an id another live participant published first, or over the
+  /// per-client quota.
+  std::uint64_t maps_refused = 0;
+  std::uint64_t memory_in_use = 0;  ///< bytes committed to maps, held grids and workspaces
+  std::uint64_t memory_budget = 0;  ///< its --max-memory; 0 from a server that predates it
   /// When the server wrote this status, by its clock (ns since the Unix epoch).
   std::int64_t updated_ns = 0;
 };

@@ -87,6 +87,13 @@ struct Received {
   std::uint64_t publication = 0;
 };
 
+/// A writer a reader is matched with: its publication handle (Received::publication) and GUID,
+/// whose first 12 bytes name its participant.
+struct MatchedWriter {
+  std::uint64_t publication = 0;
+  Guid guid{};
+};
+
 /// Writes one topic's messages. Move-only; a moved-from endpoint may only be destroyed or assigned
 /// to.
 template <class Msg>
@@ -150,6 +157,14 @@ class ReaderOf {
   /// The publication handles of the writers matched now: a writer that left (deleted, or its
   /// process gone and its lease expired) is no longer listed.
   std::vector<std::uint64_t> matched_writers() const;
+  /// The writers matched now with their GUIDs (DDS discovery's word for who wrote a sample: a
+  /// participant cannot choose the GUID another participant's writer has). One DDS call per
+  /// writer: matched_writer_guid is the one to use per sample.
+  std::vector<MatchedWriter> matched_writer_guids() const;
+  /// The GUID of the matched writer with this publication handle; nullopt when it is not matched
+  /// (it left). Like take(), it takes only this reader's own locks, which Cyclone does not hold
+  /// while it runs a listener: safe from a listener and under a lock a listener waits for.
+  std::optional<Guid> matched_writer_guid(std::uint64_t publication) const;
   bool wait_for_writers(std::uint32_t count, std::chrono::nanoseconds timeout) const;
 
  private:

@@ -48,6 +48,7 @@ enum class StatusCode : std::uint8_t {
   grid_too_large,  ///< over this server's limits
   malformed,       ///< the request contradicts itself; do not retry
   internal,        ///< a server bug
+  forbidden,       ///< the client id is not the sender's (answered to the sender); never planned
 };
 /// "ok", "no_path", ..., "internal".
 std::string_view to_string(StatusCode code);
@@ -132,6 +133,9 @@ struct PlanReplyMsg {
   core::Telemetry telemetry;
   std::int64_t queue_wait_us = 0;
   std::string server_id;
+  /// The request's source timestamp to its arrival at the server (two hosts' clocks: only as
+  /// good as their synchronisation); -1 when DDS gave no timestamp.
+  std::int64_t transit_us = 0;
 };
 
 /// A map servers hold so that requests can name it (rstar::Map, keyed by map_id).
@@ -168,6 +172,10 @@ struct ServerStatusMsg {
   /// be written (a client that does not take its replies holds the reply writer back).
   std::uint64_t shed = 0;
   std::uint64_t reply_failures = 0;  ///< replies DDS did not accept (client gone, write timed out)
+  std::uint64_t forbidden = 0;       ///< requests and cancels whose client id was not the sender's
+  std::uint64_t maps_refused = 0;    ///< map samples refused (another participant's id, a quota)
+  std::uint64_t memory_in_use = 0;   ///< bytes committed: held maps, held grids, workspaces
+  std::uint64_t memory_budget = 0;   ///< beyond it requests are answered busy
 
   friend bool operator==(const ServerStatusMsg&, const ServerStatusMsg&) = default;
 };
