@@ -5,6 +5,8 @@ add_library(rstar_server
   src/server.cpp
   src/job_board.cpp
   src/map_store.cpp
+  src/senders.cpp
+  src/memory_ledger.cpp
   src/latency.cpp
   src/cpu_limits.cpp
   src/run_server.cpp)

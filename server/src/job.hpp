@@ -10,6 +10,7 @@
 #include <stop_token>
 #include <utility>
 
+#include "memory_ledger.hpp"
 #include "rstar/core/grid.hpp"
 #include "rstar/core/planner.hpp"
 #include "rstar/wire/messages.hpp"
@@ -37,6 +38,10 @@ struct Job {
   /// Set before `stop` is requested when the server stops the job for shutdown (its reply then
   /// says shutting_down, not cancelled).
   std::atomic<bool> stopped_for_shutdown{false};
+  /// The request's source timestamp to its arrival (PlanReply.transit_us); -1 when unknown.
+  std::int64_t transit_us = -1;
+  /// Its grid and workspace in the server's memory budget, released with the job.
+  std::unique_ptr<MemoryLedger::Charge> memory;
 };
 
 using JobPtr = std::shared_ptr<Job>;

@@ -1,5 +1,6 @@
 #include "map_store.hpp"
 
+#include <algorithm>
 #include <utility>
 
 namespace rstar::server {
@@ -9,36 +10,107 @@ std::string versioned(const std::string& id, std::uint32_t version) {
   return "'" + id + "' version " + std::to_string(version);
 }
 
+std::string who(const std::optional<ParticipantId>& p) {
+  if (!p) return "a writer that has left";
+  wire::Guid g{};
+  std::copy(p->begin(), p->end(), g.begin());
+  return "participant " + wire::to_hex(g).substr(0, 24);
+}
+
 }  // namespace
 
-MapStore::Update MapStore::apply(const wire::Received<wire::MapMsg>& sample) {
+void MapStore::count_owner(const Entry& e, int delta) {
+  const std::size_t grid_bytes = e.grid ? e.grid->padded_size() : 0;
+  if (delta > 0) {
+    bytes_held_ += grid_bytes;
+  } else {
+    bytes_held_ -= grid_bytes;
+  }
+  grids_ = delta > 0 ? grids_ + (e.grid ? 1 : 0) : grids_ - (e.grid ? 1 : 0);
+  if (!e.owner) return;
+  Owned& o = owned_[*e.owner];
+  if (delta > 0) {
+    ++o.ids;
+    o.grids += e.grid ? 1 : 0;
+  } else {
+    --o.ids;
+    o.grids -= e.grid ? 1 : 0;
+    if (o.ids == 0) owned_.erase(*e.owner);
+  }
+}
+
+void MapStore::publish_counts() {
+  count_.store(grids_, std::memory_order_relaxed);
+  bytes_.store(bytes_held_, std::memory_order_relaxed);
+}
+
+MapStore::Update MapStore::apply(const wire::Received<wire::MapMsg>& sample,
+                                 std::optional<ParticipantId> sender,
+                                 const std::set<ParticipantId>& live) {
   const wire::MapMsg& msg = sample.msg;
   Update u;
+  const auto old = maps_.find(msg.map_id);
+  const bool replacing = old != maps_.end();
+  // The id's owner keeps it while it lives: nobody else replaces or withdraws it.
+  const bool owned_by_other = replacing && old->second.owner && live.contains(*old->second.owner) &&
+                              sender != old->second.owner;
   if (!sample.alive) {
-    const auto it = maps_.find(msg.map_id);
-    if (it == maps_.end()) return u;
-    if (it->second.grid) --grids_;
-    maps_.erase(it);
-    count_.store(maps_.size(), std::memory_order_relaxed);
+    if (!replacing) return u;
+    if (owned_by_other) {
+      u.kind = Update::Kind::refused;
+      u.message = "withdrawal of map '" + msg.map_id + "' by " + who(sender) +
+                  " refused: the map belongs to " + who(old->second.owner) + ", which is alive";
+      return u;
+    }
+    count_owner(old->second, -1);
+    maps_.erase(old);
+    publish_counts();
     u.kind = Update::Kind::removed;
     u.message = "map '" + msg.map_id + "' withdrawn";
     return u;
   }
-  const auto old = maps_.find(msg.map_id);
-  const bool replacing = old != maps_.end();
+  if (owned_by_other) {
+    u.kind = Update::Kind::refused;
+    u.message = "map " + versioned(msg.map_id, msg.version) + " from " + who(sender) +
+                " refused: the id belongs to " + who(old->second.owner) +
+                ", which published it first and is alive; choose another id";
+    return u;
+  }
   if (!replacing && maps_.size() >= kMaxIds) {
     u.kind = Update::Kind::refused;
     u.message = "map " + versioned(msg.map_id, msg.version) + " refused: this server remembers " +
                 std::to_string(kMaxIds) + " map ids at most; withdraw maps first";
     return u;
   }
+  // What the sender holds besides this id.
+  Owned mine;
+  if (sender) {
+    if (const auto o = owned_.find(*sender); o != owned_.end()) mine = o->second;
+    if (replacing && old->second.owner == sender) {
+      --mine.ids;
+      mine.grids -= old->second.grid ? 1 : 0;
+    }
+  }
+  if (mine.ids >= kMaxIdsPerParticipant) {
+    u.kind = Update::Kind::refused;
+    u.message = "map " + versioned(msg.map_id, msg.version) + " refused: " + who(sender) + " has " +
+                std::to_string(kMaxIdsPerParticipant) +
+                " map ids on this server, its most; withdraw maps first";
+    return u;
+  }
   Entry entry;
   entry.version = msg.version;
+  entry.owner = sender;
+  const bool had_grid = replacing && old->second.grid;
   if (!sample.problem.ok()) {
     entry.refused = sample.problem.message;
   } else if (msg.version == 0) {
     entry.refused = "version 0 is not a version (maps start at 1)";
-  } else if (grids_ >= kMaxMaps && !(replacing && old->second.grid)) {
+  } else if (mine.grids >= per_participant_) {
+    entry.refused = who(sender) + " holds " + std::to_string(mine.grids) +
+                    " maps here, its quota (--max-maps-per-client " +
+                    std::to_string(per_participant_) + "); withdraw one to make room";
+  } else if (grids_ - (had_grid ? 1 : 0) >= kMaxMaps) {
     entry.refused = "this server holds " + std::to_string(kMaxMaps) +
                     " maps, its most; withdraw one (Client::withdraw_map) to make room";
   } else if (auto grid = wire::to_grid(msg.grid, limits_); !grid) {
@@ -48,7 +120,6 @@ MapStore::Update MapStore::apply(const wire::Received<wire::MapMsg>& sample) {
     entry.grid = std::make_shared<const core::Grid>(std::move(grid).value());
   }
   const std::uint32_t old_version = replacing ? old->second.version : 0;
-  const bool had_grid = replacing && old->second.grid;
   if (entry.grid) {
     u.kind = replacing ? Update::Kind::replaced : Update::Kind::stored;
     u.message = "map " + versioned(msg.map_id, msg.version) + " (" +
@@ -59,10 +130,10 @@ MapStore::Update MapStore::apply(const wire::Received<wire::MapMsg>& sample) {
     u.kind = Update::Kind::refused;
     u.message = "map " + versioned(msg.map_id, msg.version) + " refused: " + entry.refused;
   }
-  grids_ += (entry.grid ? 1 : 0);
-  grids_ -= (had_grid ? 1 : 0);
+  if (replacing) count_owner(old->second, -1);
+  count_owner(entry, +1);
   maps_.insert_or_assign(msg.map_id, std::move(entry));
-  count_.store(maps_.size(), std::memory_order_relaxed);
+  publish_counts();
   return u;
 }
 

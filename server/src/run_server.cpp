@@ -11,7 +11,9 @@
 #include <cstdint>
 #include <exception>
 #include <memory>
+#include <optional>
 #include <stdexcept>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -38,6 +40,30 @@ void configure_logging(const std::string& level) {
   logger->set_level(spdlog::level::from_str(level));
   logger->flush_on(spdlog::level::warn);
   spdlog::set_default_logger(std::move(logger));
+}
+
+/// "512M", "2G", "1048576": bytes; nullopt when it is not such a number.
+std::optional<std::uint64_t> parse_bytes(const std::string& text) {
+  std::size_t used = 0;
+  std::uint64_t value = 0;
+  try {
+    value = std::stoull(text, &used);
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+  const std::string suffix = text.substr(used);
+  int shift = 0;
+  if (suffix == "K" || suffix == "k") {
+    shift = 10;
+  } else if (suffix == "M" || suffix == "m") {
+    shift = 20;
+  } else if (suffix == "G" || suffix == "g") {
+    shift = 30;
+  } else if (!suffix.empty()) {
+    return std::nullopt;
+  }
+  if (shift > 0 && value > (UINT64_MAX >> shift)) return std::nullopt;
+  return value << shift;
 }
 
 }  // namespace
@@ -126,6 +152,19 @@ std::optional<CommandLine> parse_command_line(std::span<const std::string> args,
       ->envname("RSTAR_MAX_HELD_REPLIES")
       ->capture_default_str()
       ->check(CLI::Range(std::size_t{1}, std::size_t{1} << 24));
+  app.add_option("--max-maps-per-client", o.max_maps_per_client,
+                 "maps one client participant may have held here at once (the server holds 64); "
+                 "beyond it a map with a new id is refused by name and counted")
+      ->envname("RSTAR_MAX_MAPS_PER_CLIENT")
+      ->capture_default_str()
+      ->check(CLI::Range(std::size_t{1}, std::size_t{64}));
+  std::string max_memory;
+  app.add_option("--max-memory", max_memory,
+                 "bytes (suffix K, M, G) committed at most to held maps, held request grids and "
+                 "workspaces; a request past it is answered busy (grid_too_large if it could "
+                 "never fit). Default: 85 % of the cgroup's memory limit, else of half the "
+                 "physical memory")
+      ->envname("RSTAR_MAX_MEMORY");
   std::string intake = o.intake_listener ? "listener" : "thread";
   app.add_option("--intake", intake,
                  "where requests are taken: listener (on Cyclone's receive thread as they arrive: "
@@ -150,6 +189,16 @@ std::optional<CommandLine> parse_command_line(std::span<const std::string> args,
     return std::nullopt;
   }
   if (domain) o.domain = *domain;
+  if (!max_memory.empty()) {
+    const auto bytes = parse_bytes(max_memory);
+    if (!bytes || *bytes < (std::uint64_t{16} << 20)) {
+      err << "--max-memory '" << max_memory
+          << "': a number of bytes of at least 16M, with an optional K, M or G suffix\n";
+      exit_code = kExitUsage;
+      return std::nullopt;
+    }
+    o.max_memory = *bytes;
+  }
   o.status_period = std::chrono::milliseconds(status_period_ms);
   o.shutdown_grace = std::chrono::milliseconds(grace_ms);
   o.idle_spin = std::chrono::microseconds(spin_us);

@@ -33,6 +33,7 @@
 #include "rstar/wire/endpoints.hpp"
 #include "rstar/wire/messages.hpp"
 #include "rstar/wire/security.hpp"
+#include "senders.hpp"
 
 namespace rstar::server {
 namespace {
@@ -184,15 +185,40 @@ const char* version() {
 
 // ---- Impl -----------------------------------------------------------------------------------
 
+/// What a worker's workspace keeps between requests: the rest is returned after each reply.
+constexpr std::uint64_t kWorkspaceKept = std::uint64_t{64} << 20;
+
+std::size_t resolved_workers(const ServerOptions& o) {
+  return o.workers == 0 ? usable_cores() : o.workers;
+}
+std::uint64_t resolved_budget(const ServerOptions& o) {
+  return o.max_memory == 0 ? memory_budget_default() : o.max_memory;
+}
+
+/// The request's source timestamp to now, by the system clock; -1 without a timestamp.
+std::int64_t transit_us(std::int64_t source_time_ns) {
+  if (source_time_ns <= 0) return -1;
+  const std::int64_t now_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                  std::chrono::system_clock::now().time_since_epoch())
+                                  .count();
+  return (now_ns - source_time_ns) / 1000;
+}
+
+std::string hex_prefix(const wire::Guid& id) {
+  return wire::to_hex(id).substr(0, 24);
+}
+
 class Server::Impl {
  public:
   explicit Impl(ServerOptions options)
       : options_(std::move(options)),
         limits_{options_.max_cells, options_.max_path_cells},
+        memory_(resolved_budget(options_), resolved_workers(options_), kWorkspaceKept),
         board_(options_.queue_capacity, options_.idle_spin),
-        maps_(limits_) {
+        maps_(limits_, options_.max_maps_per_client) {
     check_options(options_);
-    if (options_.workers == 0) options_.workers = usable_cores();
+    options_.workers = resolved_workers(options_);
+    options_.max_memory = memory_.budget();
     if (options_.server_id.empty()) options_.server_id = default_server_id();
     host_ = host_name().substr(0, wire::kMaxHostLength);
     own_partition_ = server_partition(options_.server_id);
@@ -231,10 +257,11 @@ class Server::Impl {
   /// Holds intake_mutex_; replies made meanwhile are deferred (send() queues them for the DDS
   /// thread), so nobody writes to DDS while holding it: the receive thread, which waits for it
   /// in the request listener, also takes the acknowledgements a blocked write waits for. For the
-  /// same reason the only DDS call made under it is a take of requests: Cyclone calls the
-  /// listener holding its proxy writer's delivery lock, so a thread that held intake_mutex_ and
-  /// then asked DDS for anything that lock guards (matches, other readers' samples) could
-  /// deadlock with it.
+  /// same reason the only DDS calls made under it are a take of requests and the question which
+  /// matched writer sent one (dds_get_matched_publication_data: the reader's entity and DDSI
+  /// locks, as a take, none of a proxy writer's): Cyclone calls the listener holding its proxy
+  /// writer's delivery lock, so a thread that held intake_mutex_ and then asked DDS for anything
+  /// that lock guards (other readers' samples, a write) could deadlock with it.
   class IntakeLock {
    public:
     explicit IntakeLock(Impl& server) : lock_(server.intake_mutex_), before_(t_replies_deferred) {
@@ -271,6 +298,14 @@ class Server::Impl {
   std::size_t held_count() const;
   void take_cancels();
   void handle_request(const wire::Received<wire::PlanRequestMsg>& sample, Phase phase);
+  /// The GUID of the writer that sent a sample to `reader`, from DDS discovery; nullopt when the
+  /// writer has left since.
+  template <class Reader>
+  std::optional<wire::Guid> sender_of(const Reader& reader, std::uint64_t publication);
+  /// False (and answered forbidden to the sender, counted and logged) unless `client_id`
+  /// belongs to the participant that wrote the sample.
+  bool authorised(std::optional<wire::Guid> sender, const wire::Guid& client_id,
+                  std::uint64_t request_id, std::string_view what);
   void handle_cancel(const wire::CancelMsg& msg);
   void expire_queued(Clock::time_point now);
   void begin_shutdown();
@@ -326,6 +361,8 @@ class Server::Impl {
   std::optional<wire::StatusWriter> status_;
   std::optional<wire::dds::GuardCondition> wake_;
 
+  /// Declared before the board: queued jobs release their charge into it.
+  MemoryLedger memory_;
   JobBoard board_;
   // The intake state, under intake_mutex_ (IntakeLock): the request listener and the DDS thread
   // both take requests.
@@ -337,6 +374,9 @@ class Server::Impl {
   std::mutex map_take_mutex_;
   MapStore maps_;
   Tombstones tombstones_;
+  /// Who wrote each sample (publication handle → writer GUID), from DDS discovery.
+  SenderDirectory senders_;
+  PerSenderLogLimit forbidden_log_, map_log_;
   std::vector<wire::Received<wire::PlanRequestMsg>> request_batch_;
   // Replies made under IntakeLock, for the DDS thread to write.
   mutable std::mutex deferred_mutex_;
@@ -372,7 +412,7 @@ class Server::Impl {
   struct Counters {
     std::atomic<std::uint64_t> received{0}, replied{0}, served{0}, ok{0}, rejected{0}, busy{0},
         cancelled{0}, timed_out{0}, internal{0}, reply_failures{0}, cancels{0}, duplicates{0},
-        abandoned{0}, shed{0};
+        abandoned{0}, shed{0}, forbidden{0}, maps_refused{0};
   } counters_;
   // Client participants (the first 12 bytes of their GUIDs) whose reply reader the reply writer
   // has matched, and those waited for in vain (their replies are written without waiting again).
@@ -505,6 +545,10 @@ ServerCounters Server::Impl::counters() const {
   c.known_clients = known_clients_.load();
   c.abandoned = counters_.abandoned.load();
   c.maps = maps_.size();
+  c.forbidden = counters_.forbidden.load();
+  c.maps_refused = counters_.maps_refused.load();
+  c.memory_in_use = memory_.committed(maps_.bytes());
+  c.memory_budget = memory_.budget();
   c.queue_depth = board_.depth();
   c.in_flight = board_.in_flight();
   return c;
@@ -662,9 +706,18 @@ void Server::Impl::take_maps() {
   std::lock_guard in_order(map_take_mutex_);
   std::vector<wire::Received<wire::MapMsg>> got;
   while (map_reader_->take(got, 8) > 0) {
-    IntakeLock intake(*this);  // after the take: see IntakeLock
+    // Who wrote each sample, and which participants have a map writer now (an id's owner holds
+    // it while it is one of them); not under the intake lock, though it would be safe there.
+    const std::set<ParticipantId> live = participants_of(map_reader_->matched_writer_guids());
+    std::vector<std::optional<ParticipantId>> senders;
     for (const auto& sample : got) {
-      const MapStore::Update u = maps_.apply(sample);
+      const auto sender = sender_of(*map_reader_, sample.publication);
+      senders.push_back(sender ? std::optional(participant_of(*sender)) : std::nullopt);
+    }
+    IntakeLock intake(*this);  // after the take: see IntakeLock
+    for (std::size_t i = 0; i < got.size(); ++i) {
+      const MapStore::Update u = maps_.apply(got[i], senders[i], live);
+      if (u.kind == MapStore::Update::Kind::refused) counters_.maps_refused.fetch_add(1);
       changed();
       switch (u.kind) {
         case MapStore::Update::Kind::stored:
@@ -673,7 +726,15 @@ void Server::Impl::take_maps() {
           spdlog::info("{}", u.message);
           break;
         case MapStore::Update::Kind::refused:
-          spdlog::warn("{}", u.message);
+          // One line a second per sender: a participant publishing hundreds of maps does not
+          // flood the log.
+          if (const auto held =
+                  map_log_.allow(senders[i].value_or(ParticipantId{}), Clock::now())) {
+            spdlog::warn("{}{}", u.message,
+                         *held == 0 ? std::string()
+                                    : " (" + std::to_string(*held) +
+                                          " more refused from this sender in the last second)");
+          }
           break;
         case MapStore::Update::Kind::ignored:
           break;
@@ -763,8 +824,13 @@ bool Server::Impl::take_requests(Phase phase) {
   if (requests_->take(request_batch_, kRequestBatch) == 0) return false;
   for (const auto& sample : request_batch_) {
     counters_.received.fetch_add(1);
-    track_client(sample.publication, sample.msg.client_id);
     try {
+      // Before anything else: a request acts only for the participant that wrote it.
+      if (!authorised(sender_of(*requests_, sample.publication), sample.msg.client_id,
+                      sample.msg.request_id, "request")) {
+        continue;
+      }
+      track_client(sample.publication, sample.msg.client_id);
       handle_request(sample, phase);
     } catch (const std::exception& e) {
       // handle_request answers every failure it knows; this is for the ones it does not.
@@ -834,8 +900,44 @@ void Server::Impl::handle_request(const wire::Received<wire::PlanRequestMsg>& sa
     return reject(key, problem, algorithm);
   }
 
+  // The memory budget: an inline grid is held until the job goes, and the search may grow a
+  // workspace up to the engine's bound for this grid.
+  const bool inline_grid = std::holds_alternative<wire::OccupancyGridMsg>(msg.grid);
+  const MemoryLedger::Need need{inline_grid ? checked->grid->padded_size() : 0,
+                                core::Engine::workspace_bound(checked->grid->cell_count())};
+  std::unique_ptr<MemoryLedger::Charge> charge;
+  switch (memory_.reserve(need, maps_.bytes(), charge)) {
+    case MemoryLedger::Verdict::fits:
+      break;
+    case MemoryLedger::Verdict::busy:
+      counters_.busy.fetch_add(1);
+      return reject(
+          key,
+          Validation::fail(StatusCode::busy,
+                           "memory budget: the request needs " +
+                               std::to_string((need.grid_bytes + need.workspace_bytes) >> 20) +
+                               " MiB besides the " +
+                               std::to_string(memory_.committed(maps_.bytes()) >> 20) +
+                               " MiB committed, of " + std::to_string(memory_.budget() >> 20) +
+                               " MiB (--max-memory); retry later or on another server"),
+          algorithm);
+    case MemoryLedger::Verdict::never:
+      return reject(
+          key,
+          Validation::fail(StatusCode::grid_too_large,
+                           "memory budget: a " + std::to_string(checked->grid->width()) + " x " +
+                               std::to_string(checked->grid->height()) + " grid needs " +
+                               std::to_string((need.grid_bytes + need.workspace_bytes) >> 20) +
+                               " MiB to plan, more than this server's budget of " +
+                               std::to_string(memory_.budget() >> 20) +
+                               " MiB (--max-memory) allows even when idle"),
+          algorithm);
+  }
+
   auto job = std::make_shared<Job>();
   job->key = key;
+  job->memory = std::move(charge);
+  job->transit_us = transit_us(sample.source_time_ns);
   job->grid = std::move(checked->grid);
   job->query = std::move(checked->query);
   job->received = now;
@@ -870,6 +972,10 @@ void Server::Impl::take_cancels_held() {
     for (const auto& sample : got) {
       try {
         counters_.cancels.fetch_add(1);
+        if (!authorised(sender_of(*cancels_, sample.publication), sample.msg.client_id,
+                        sample.msg.request_id, "cancel")) {
+          continue;
+        }
         if (sample.problem.ok()) handle_cancel(sample.msg);
         changed();
       } catch (const std::exception& e) {
@@ -956,6 +1062,10 @@ void Server::Impl::publish_status() {
   st.abandoned = counters_.abandoned.load();
   st.shed = counters_.shed.load();
   st.reply_failures = counters_.reply_failures.load();
+  st.forbidden = counters_.forbidden.load();
+  st.maps_refused = counters_.maps_refused.load();
+  st.memory_in_use = memory_.committed(maps_.bytes());
+  st.memory_budget = memory_.budget();
   status_->write(st);
 }
 
@@ -1019,6 +1129,54 @@ void Server::Impl::log_summary(Clock::time_point now) {
   busy_at_last_summary_ = busy;
 }
 
+// ---- Senders --------------------------------------------------------------------------------
+
+template <class Reader>
+std::optional<wire::Guid> Server::Impl::sender_of(const Reader& reader, std::uint64_t publication) {
+  if (publication == 0) return std::nullopt;
+  if (auto known = senders_.find(publication)) return known;
+  // A writer seen for the first time: DDS discovery says whose it is (the reader's own locks
+  // only, as a take; see wire::ReaderOf::matched_writer_guid).
+  auto guid = reader.matched_writer_guid(publication);
+  if (guid) senders_.learn({wire::MatchedWriter{publication, *guid}});
+  return guid;
+}
+
+bool Server::Impl::authorised(std::optional<wire::Guid> sender, const wire::Guid& client_id,
+                              std::uint64_t request_id, std::string_view what) {
+  if (sender && participant_of(*sender) == participant_of(client_id)) return true;
+  counters_.forbidden.fetch_add(1);
+  changed();
+  std::string why;
+  if (sender) {
+    why = std::string(what) + " " + std::to_string(request_id) + " names client " +
+          hex_prefix(client_id) + ", which is not the participant that wrote it (" +
+          hex_prefix(*sender) +
+          "): this server acts only for a request's sender; set client_id to your request "
+          "writer's GUID";
+  } else {
+    why = std::string(what) + " " + std::to_string(request_id) + " for client " +
+          hex_prefix(client_id) +
+          " refused: its writer left before the server could tell whose it was";
+  }
+  if (const auto held =
+          forbidden_log_.allow(sender ? participant_of(*sender) : ParticipantId{}, Clock::now())) {
+    spdlog::warn("forbidden: {}{}", why,
+                 *held == 0 ? std::string()
+                            : " (" + std::to_string(*held) +
+                                  " more from this sender in the last second, not logged)");
+  }
+  // Answered to the writer that sent it (its own client id), never to the one it named; a
+  // sender that left has nobody to answer.
+  if (sender) {
+    wire::PlanReplyMsg reply =
+        wire::to_reply(*sender, request_id, Validation::fail(StatusCode::forbidden, why));
+    if (what == "request") counters_.rejected.fetch_add(1);
+    send(reply);
+  }
+  return false;
+}
+
 // ---- Replies --------------------------------------------------------------------------------
 
 void Server::Impl::reject(const JobKey& key, const Validation& problem,
@@ -1034,6 +1192,7 @@ void Server::Impl::drop(const Job& job, StatusCode code, std::string message) {
   wire::PlanReplyMsg reply =
       wire::to_reply(job.key.client_id, job.key.request_id, Validation::fail(code, message));
   reply.queue_wait_us = micros(Clock::now() - job.received);
+  reply.transit_us = job.transit_us;
   spdlog::debug("request {}:{} {} -> {} after {} us queued", short_id(job.key.client_id),
                 job.key.request_id, core::to_string(job.query.algorithm), wire::to_string(code),
                 reply.queue_wait_us);
@@ -1286,6 +1445,7 @@ void Server::Impl::run_worker(std::size_t index) {
           Validation::fail(StatusCode::internal, "planning failed: unknown exception"));
     }
     reply.queue_wait_us = micros(started - job->received);
+    reply.transit_us = job->transit_us;
     switch (reply.status) {
       case StatusCode::ok:
         counters_.ok.fetch_add(1);
@@ -1314,6 +1474,10 @@ void Server::Impl::run_worker(std::size_t index) {
     send(reply);
     latency_.record(
         std::chrono::duration_cast<std::chrono::microseconds>(Clock::now() - job->received));
+    // What a large query grew goes back now, not when the worker next sees a small one: the
+    // memory budget counts each idle worker at kWorkspaceKept.
+    if (engine) engine->trim(kWorkspaceKept);
+    job.reset();  // its grid and its memory charge with it
   }
 }
 

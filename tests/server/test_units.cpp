@@ -331,13 +331,28 @@ wire::Received<wire::MapMsg> map_sample(std::string id, std::uint32_t version, i
   return r;
 }
 
+/// The samples of a writer DDS no longer knows (no owner, no quota).
+struct Anonymous {
+  wire::Received<wire::MapMsg> sample;
+};
+Anonymous anyone(std::string id, std::uint32_t version, int side, bool alive = true) {
+  return {map_sample(std::move(id), version, side, alive)};
+}
+
+/// A MapStore whose apply() takes anonymous samples, as the tests above want.
+struct Store : MapStore {
+  using MapStore::apply;
+  using MapStore::MapStore;
+  Update apply(const Anonymous& a) { return MapStore::apply(a.sample, std::nullopt, {}); }
+};
+
 TEST(MapStore, HoldsTheNewestVersionAndSaysWhatItHolds) {
-  MapStore store(wire::Limits{1000, 100});
-  EXPECT_EQ(store.apply(map_sample("lab", 1, 10)).kind, MapStore::Update::Kind::stored);
+  Store store(wire::Limits{1000, 100});
+  EXPECT_EQ(store.apply(anyone("lab", 1, 10)).kind, MapStore::Update::Kind::stored);
   EXPECT_NE(store.find({"lab", 0}), nullptr);
   EXPECT_NE(store.find({"lab", 1}), nullptr);
   EXPECT_EQ(store.find({"lab", 2}), nullptr);
-  const auto replaced = store.apply(map_sample("lab", 2, 12));
+  const auto replaced = store.apply(anyone("lab", 2, 12));
   EXPECT_EQ(replaced.kind, MapStore::Update::Kind::replaced);
   EXPECT_THAT(replaced.message, HasSubstr("replaces version 1"));
   EXPECT_EQ(store.find({"lab", 0})->width(), 12);
@@ -346,39 +361,103 @@ TEST(MapStore, HoldsTheNewestVersionAndSaysWhatItHolds) {
   EXPECT_EQ(store.size(), 1u);
 
   // Over the limits: refused, and a request for it is told why.
-  EXPECT_EQ(store.apply(map_sample("big", 1, 40)).kind, MapStore::Update::Kind::refused);
+  EXPECT_EQ(store.apply(anyone("big", 1, 40)).kind, MapStore::Update::Kind::refused);
   EXPECT_EQ(store.find({"big", 0}), nullptr);
   EXPECT_THAT(store.describe_miss({"big", 0}), HasSubstr("refused: grid_too_large"));
   EXPECT_THAT(store.describe_miss({"yard", 0}), HasSubstr("it holds 'lab' version 2"));
 
-  EXPECT_EQ(store.apply(map_sample("lab", 0, 1, false)).kind, MapStore::Update::Kind::removed);
+  EXPECT_EQ(store.apply(anyone("lab", 0, 1, false)).kind, MapStore::Update::Kind::removed);
   EXPECT_EQ(store.find({"lab", 0}), nullptr);
   EXPECT_THAT(store.describe_miss({"lab", 0}), HasSubstr("holds no maps"));
 }
 
 TEST(MapStore, HoldsAtMostItsLimitOfGridsAndRemembersAtMostItsLimitOfIds) {
-  MapStore store(wire::Limits{1000, 100});
+  Store store(wire::Limits{1000, 100});
   for (std::size_t i = 0; i < MapStore::kMaxMaps; ++i)
-    ASSERT_EQ(store.apply(map_sample("m" + std::to_string(i), 1, 4)).kind,
+    ASSERT_EQ(store.apply(anyone("m" + std::to_string(i), 1, 4)).kind,
               MapStore::Update::Kind::stored);
   // One more id: refused, by name; a new version of one held still replaces it.
-  const auto over = store.apply(map_sample("extra", 1, 4));
+  const auto over = store.apply(anyone("extra", 1, 4));
   EXPECT_EQ(over.kind, MapStore::Update::Kind::refused);
   EXPECT_THAT(store.describe_miss({"extra", 0}), HasSubstr("holds 64 maps"));
-  EXPECT_EQ(store.apply(map_sample("m0", 2, 5)).kind, MapStore::Update::Kind::replaced);
+  EXPECT_EQ(store.apply(anyone("m0", 2, 5)).kind, MapStore::Update::Kind::replaced);
   // Withdrawing one makes room for a new one (the refused id included).
-  EXPECT_EQ(store.apply(map_sample("m1", 0, 1, false)).kind, MapStore::Update::Kind::removed);
-  EXPECT_EQ(store.apply(map_sample("extra", 2, 4)).kind, MapStore::Update::Kind::replaced);
+  EXPECT_EQ(store.apply(anyone("m1", 0, 1, false)).kind, MapStore::Update::Kind::removed);
+  EXPECT_EQ(store.apply(anyone("extra", 2, 4)).kind, MapStore::Update::Kind::replaced);
   EXPECT_NE(store.find({"extra", 0}), nullptr);
-  EXPECT_EQ(store.apply(map_sample("m1", 1, 4)).kind, MapStore::Update::Kind::refused);
+  EXPECT_EQ(store.apply(anyone("m1", 1, 4)).kind, MapStore::Update::Kind::refused);
   // Ids, refused ones included, stop at kMaxIds: then a new id is not remembered.
-  for (std::size_t i = store.size(); i < MapStore::kMaxIds; ++i)
-    store.apply(map_sample("r" + std::to_string(i), 1, 4));
-  EXPECT_EQ(store.size(), MapStore::kMaxIds);
-  const auto forgotten = store.apply(map_sample("one-too-many", 1, 4));
+  for (std::size_t i = store.ids(); i < MapStore::kMaxIds; ++i)
+    store.apply(anyone("r" + std::to_string(i), 1, 4));
+  EXPECT_EQ(store.ids(), MapStore::kMaxIds);
+  EXPECT_EQ(store.size(), MapStore::kMaxMaps);
+  const auto forgotten = store.apply(anyone("one-too-many", 1, 4));
   EXPECT_EQ(forgotten.kind, MapStore::Update::Kind::refused);
   EXPECT_THAT(forgotten.message, HasSubstr("remembers 1024 map ids"));
-  EXPECT_EQ(store.size(), MapStore::kMaxIds);
+  EXPECT_EQ(store.ids(), MapStore::kMaxIds);
+}
+
+ParticipantId participant(std::uint8_t n) {
+  ParticipantId p{};
+  p.fill(n);
+  return p;
+}
+
+TEST(MapStore, AnIdBelongsToItsFirstPublisherWhileThatPublisherLives) {
+  MapStore store(wire::Limits{1000, 100});
+  const ParticipantId robot = participant(1), other = participant(2);
+  const std::set<ParticipantId> both = {robot, other};
+  ASSERT_EQ(store.apply(map_sample("lab", 1, 10), robot, both).kind,
+            MapStore::Update::Kind::stored);
+  // Another live participant can neither replace nor withdraw it.
+  const auto hijack = store.apply(map_sample("lab", 9, 12), other, both);
+  EXPECT_EQ(hijack.kind, MapStore::Update::Kind::refused);
+  EXPECT_THAT(hijack.message, HasSubstr("belongs to participant 010101"));
+  EXPECT_EQ(store.apply(map_sample("lab", 0, 1, false), other, both).kind,
+            MapStore::Update::Kind::refused);
+  // A writer DDS no longer knows cannot either, while the owner lives.
+  EXPECT_EQ(store.apply(map_sample("lab", 9, 12), std::nullopt, both).kind,
+            MapStore::Update::Kind::refused);
+  EXPECT_EQ(store.find({"lab", 0})->width(), 10);
+  // The owner replaces its own.
+  EXPECT_EQ(store.apply(map_sample("lab", 2, 11), robot, both).kind,
+            MapStore::Update::Kind::replaced);
+  // Once the owner is gone, the id is free to take.
+  const std::set<ParticipantId> only_other = {other};
+  EXPECT_EQ(store.apply(map_sample("lab", 3, 12), other, only_other).kind,
+            MapStore::Update::Kind::replaced);
+  EXPECT_EQ(store.find({"lab", 0})->width(), 12);
+  EXPECT_EQ(store.apply(map_sample("lab", 4, 12), robot, both).kind,
+            MapStore::Update::Kind::refused);
+}
+
+TEST(MapStore, EachParticipantHoldsAtMostItsQuotaOfGrids) {
+  MapStore store(wire::Limits{1000, 100}, /*per_participant=*/3);
+  const ParticipantId greedy = participant(1), robot = participant(2);
+  const std::set<ParticipantId> both = {greedy, robot};
+  for (int i = 0; i < 3; ++i)
+    ASSERT_EQ(store.apply(map_sample("g" + std::to_string(i), 1, 4), greedy, both).kind,
+              MapStore::Update::Kind::stored);
+  const auto over = store.apply(map_sample("g3", 1, 4), greedy, both);
+  EXPECT_EQ(over.kind, MapStore::Update::Kind::refused);
+  EXPECT_THAT(over.message, HasSubstr("its quota (--max-maps-per-client 3)"));
+  EXPECT_THAT(store.describe_miss({"g3", 0}), HasSubstr("quota"));
+  // A new version of one it holds is not a new grid.
+  EXPECT_EQ(store.apply(map_sample("g0", 2, 5), greedy, both).kind,
+            MapStore::Update::Kind::replaced);
+  // Everyone else still has room.
+  EXPECT_EQ(store.apply(map_sample("r0", 1, 4), robot, both).kind, MapStore::Update::Kind::stored);
+  EXPECT_EQ(store.size(), 4u);
+  // Ids it may have remembered (refused ones too) stop at kMaxIdsPerParticipant.
+  for (std::size_t i = 4; i < 200; ++i)
+    store.apply(map_sample("g" + std::to_string(i), 1, 4), greedy, both);
+  EXPECT_LE(store.ids(), MapStore::kMaxIdsPerParticipant + 1);
+  // Withdrawing one of its own makes room for the next.
+  EXPECT_EQ(store.apply(map_sample("g1", 0, 1, false), greedy, both).kind,
+            MapStore::Update::Kind::removed);
+  EXPECT_EQ(store.apply(map_sample("g-next", 1, 4), greedy, both).kind,
+            MapStore::Update::Kind::stored);
+  EXPECT_EQ(store.bytes(), 7u * 7u + 3u * (6u * 6u));  // padded cells: g0 (5²), g2, g-next, r0
 }
 
 // ---- The command line -------------------------------------------------------------------------

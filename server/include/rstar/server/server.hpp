@@ -60,6 +60,14 @@ struct ServerOptions {
   /// requests are taken and dropped unanswered (ServerCounters::shed, ServerStatus.shed). A held
   /// reply is a few hundred bytes; the default bounds them to ~16 MB. ≥ 1.
   std::size_t max_held_replies = 65'536;
+  /// Grids one client participant may have held here at once (of the server's 64): a map with a
+  /// new id beyond it is refused by name and counted (ServerStatus.maps_refused). ≥ 1.
+  std::size_t max_maps_per_client = 16;
+  /// Bytes the server commits at most to held maps, the grids of requests it holds and its
+  /// workers' workspaces together (see memory_budget_default()); a request that would pass it is
+  /// answered BUSY, or GRID_TOO_LARGE when it could not fit even on an idle server. 0 = the
+  /// default.
+  std::uint64_t max_memory = 0;
   /// Where requests are taken. intake_listener (the default): on Cyclone's receive thread, as each
   /// arrives, so an accepted request reaches the queue without waking the server's DDS thread;
   /// the replies intake gives without planning (busy, invalid, ...) are still written by the DDS
@@ -104,9 +112,21 @@ struct ServerCounters {
   /// (DDS reliability waits for every reader) and others keep sending.
   std::uint64_t shed = 0;
   std::uint64_t maps = 0;  ///< maps currently held
+  /// Requests and cancels refused because their client id was not their sender's participant
+  /// (each answered forbidden to the writer that sent it, when it is still there).
+  std::uint64_t forbidden = 0;
+  /// Map samples refused: an id another live participant published first, a quota, a limit.
+  std::uint64_t maps_refused = 0;
+  /// Bytes committed now (held maps, held request grids, workspaces), and the budget.
+  std::uint64_t memory_in_use = 0;
+  std::uint64_t memory_budget = 0;
   std::size_t queue_depth = 0;
   std::size_t in_flight = 0;
 };
+
+/// The default of ServerOptions::max_memory: the cgroup's memory limit (memory.max, v2; or
+/// memory.limit_in_bytes, v1) when one is set, else half the physical memory; 85 % of either.
+std::uint64_t memory_budget_default();
 
 /// One server. start() once, request_stop() from any thread (or a signal thread), wait() for the
 /// graceful shutdown to complete. The destructor stops and waits if the caller did not.
