@@ -36,3 +36,14 @@ target_compile_definitions(server_garbage_test PRIVATE
 if(RSTAR_SANITIZE)
   target_compile_definitions(server_garbage_test PRIVATE RSTAR_SANITIZED)
 endif()
+
+# A request acts only for its sender (issue 14): attacks by a separate attacker process
+# (attacker.cpp: the generated C types and Cyclone's C API) on a server in the test's process
+# (domains 180..185).
+add_executable(trust_attacker attacker.cpp ../wire/tsan_suppressions.cpp)
+target_link_libraries(trust_attacker PRIVATE rstar_build_flags rstar_wire_internal)
+rstar_add_test(server_trust_test test_trust.cpp ../wire/tsan_suppressions.cpp
+  LIBS rstar::server rstar::client rstar::wire Threads::Threads)
+add_dependencies(server_trust_test trust_attacker)
+target_compile_definitions(server_trust_test PRIVATE RSTAR_ATTACKER="$<TARGET_FILE:trust_attacker>"
+  RSTAR_PKI_SCRIPT="${PROJECT_SOURCE_DIR}/docker/security/make-dev-pki.sh")
