@@ -8,6 +8,8 @@ namespace {
 
 class AStarPlanner final : public Planner {
  public:
+  explicit AStarPlanner(GridSearchSpace& space) : space_(space) {}
+
   void prepare(const Grid& grid) override { space_.reserve(grid.padded_size()); }
 
   PlanResult plan(const Grid& grid, const Query& query, const Budget& budget) override {
@@ -29,11 +31,13 @@ class AStarPlanner final : public Planner {
     t.cells = out.generated;
     switch (out.end) {
       case SearchEnd::found:
+        if (!append_cells(grid, space_, source, target, result.path, meter)) {
+          result.path.clear();
+          result.status = meter.status();
+          result.message = meter.why();
+          break;
+        }
         result.status = Status::ok;
-        path_.clear();
-        path_.push_back(source);
-        append_path(space_, source, target, path_);
-        result.path = to_cells(grid, path_);
         t.cost = query.costs.to_units(out.cost);
         t.length = path_length(result.path);
         break;
@@ -54,14 +58,13 @@ class AStarPlanner final : public Planner {
   }
 
  private:
-  GridSearchSpace space_;
-  std::vector<std::uint32_t> path_;
+  GridSearchSpace& space_;
 };
 
 }  // namespace
 
-std::unique_ptr<Planner> make_astar_planner() {
-  return std::make_unique<AStarPlanner>();
+std::unique_ptr<Planner> make_astar_planner(GridSearchSpace& space) {
+  return std::make_unique<AStarPlanner>(space);
 }
 
 std::vector<Cell> to_cells(const Grid& grid, const std::vector<std::uint32_t>& indices) {

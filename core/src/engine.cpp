@@ -2,6 +2,7 @@
 #include <cmath>
 #include <string>
 
+#include "grid_search.hpp"
 #include "planners.hpp"
 #include "rstar/core/planner.hpp"
 
@@ -66,7 +67,10 @@ Status validate(const Grid& grid, const Query& q, std::string* message) {
   return Status::ok;
 }
 
-Engine::Engine() : astar_(detail::make_astar_planner()), rstar_(detail::make_rstar_planner()) {}
+Engine::Engine()
+    : space_(std::make_unique<detail::GridSearchSpace>()),
+      astar_(detail::make_astar_planner(*space_)),
+      rstar_(detail::make_rstar_planner(*space_)) {}
 Engine::~Engine() = default;
 Engine::Engine(Engine&&) noexcept = default;
 Engine& Engine::operator=(Engine&&) noexcept = default;
@@ -95,6 +99,33 @@ PlanResult Engine::plan(const Grid& grid, const Query& query, const Budget& budg
   Planner& planner = query.algorithm == Algorithm::rstar ? *rstar_ : *astar_;
   planner.prepare(grid);
   return planner.plan(grid, query, budget);
+}
+
+std::size_t Engine::workspace_bytes() const {
+  return space_->bytes() + astar_->workspace_bytes() + rstar_->workspace_bytes();
+}
+
+std::size_t Engine::trim(std::size_t keep_bytes) {
+  const std::size_t before = workspace_bytes();
+  if (before <= keep_bytes) return 0;
+  // R*'s own memory first (its graph, then its per-cell arrays), then the shared search space.
+  const std::size_t shared = space_->bytes() + astar_->workspace_bytes();
+  rstar_->trim(keep_bytes > shared ? keep_bytes - shared : 0);
+  const std::size_t own = astar_->workspace_bytes() + rstar_->workspace_bytes();
+  space_->trim(keep_bytes > own ? keep_bytes - own : 0);
+  return before - workspace_bytes();
+}
+
+std::size_t Engine::workspace_bound(std::size_t cells) {
+  // The padded grid of a w × h grid has (w + 2)(h + 2) cells: at most cells + 2(w + h) + 4, and
+  // w + h ≤ cells + 1. A square grid's padding, 4·sqrt(cells) + 4, is what the figure assumes;
+  // the bound takes the worst shape (a 1 × n strip) so that it holds for every grid.
+  const std::size_t padded = cells + 2 * (cells + 1) + 4;
+  // Per padded cell: the search node (16 B), R*'s per-cell arrays (12 B), and the open list in
+  // use, at most open_list_limit = 1.5 entries per cell of 24 B (16 B for a heap entry, plus the
+  // ring's 8 B pool entry at the moment the ring spills into the heap): 64 B.
+  static_assert(sizeof(detail::SearchNode) + 12 + 36 <= kWorkspaceBytesPerCell);
+  return kWorkspaceBytesPerCell * padded + kWorkspaceConstantBytes;
 }
 
 }  // namespace rstar::core

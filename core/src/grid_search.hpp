@@ -6,7 +6,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdint>
+#include <cstdlib>
 #include <limits>
+#include <new>
+#include <type_traits>
 #include <vector>
 
 #include "open_list.hpp"
@@ -18,10 +21,15 @@ namespace rstar::core::detail {
 
 inline constexpr std::uint32_t kNoNode = std::numeric_limits<std::uint32_t>::max();
 
-/// Charges expansions against a query's Budget; checks the clock and the stop token every
-/// kCheckEvery expansions so the check costs nothing measurable.
+/// Charges expansions and other work against a query's Budget. The clock and the stop token are
+/// checked once per kCheckEvery units of work, where a unit is about one expansion's time (every
+/// loop that can run long charges its work through tick()), so a query sees its deadline within
+/// a few microseconds of it whatever its parameters.
 class BudgetMeter {
  public:
+  /// Units of work between two looks at the clock (~256 expansions: a few microseconds).
+  static constexpr std::uint64_t kCheckEvery = 256;
+
   explicit BudgetMeter(const Budget& budget) : budget_(budget) {}
 
   /// A planner's own cap below the budget's: charge() fails with soft_stopped() true, so the
@@ -33,7 +41,7 @@ class BudgetMeter {
     soft_stopped_ = false;
   }
 
-  /// False when the budget is spent; status() then says why.
+  /// One expansion. False when the budget is spent; status() then says why.
   bool charge() {
     if (used_ >= soft_cap_) {
       soft_stopped_ = true;
@@ -44,10 +52,17 @@ class BudgetMeter {
       why_ = "expansion cap reached";
       return false;
     }
-    if ((used_ & (kCheckEvery - 1)) == 0) return check_now();
-    return true;
+    return tick(1);
+  }
+  /// Work other than expansions, in units of about one expansion's time.
+  bool tick(std::uint64_t units) {
+    work_ += units;
+    if (work_ < next_check_) return status_ == Status::ok;
+    next_check_ = work_ + kCheckEvery;
+    return check_now();
   }
   bool check_now() {
+    if (status_ != Status::ok) return false;
     if (budget_.stop.stop_requested()) {
       status_ = Status::cancelled;
       why_ = "cancelled";
@@ -65,13 +80,64 @@ class BudgetMeter {
   std::uint64_t used() const { return used_; }
 
  private:
-  static constexpr std::uint64_t kCheckEvery = 256;
   const Budget& budget_;
   std::uint64_t used_ = 0;
+  std::uint64_t work_ = 0;
+  std::uint64_t next_check_ = kCheckEvery;
   std::uint64_t soft_cap_ = UINT64_MAX;
   bool soft_stopped_ = false;
   Status status_ = Status::ok;
   const char* why_ = "";
+};
+
+/// A fixed-size array of trivially copyable values that starts all zero. It is allocated with
+/// calloc, so a large one is fresh pages that the kernel zeroes on first touch: growing it costs
+/// nothing up front, and a search pays (page by page, within its budget) only for the cells it
+/// visits. Growing or zeroing discards the contents.
+template <class T>
+class ZeroedArray {
+  static_assert(std::is_trivially_copyable_v<T>);
+
+ public:
+  ZeroedArray() = default;
+  ZeroedArray(const ZeroedArray&) = delete;
+  ZeroedArray& operator=(const ZeroedArray&) = delete;
+  ~ZeroedArray() { std::free(data_); }
+
+  /// At least n elements; when it has to grow, all of them are zero.
+  void ensure(std::size_t n) {
+    if (n > size_) allocate(n);
+  }
+  /// Every element zero again (a fresh allocation, not a pass over the memory).
+  void zero() {
+    if (size_ != 0) allocate(size_);
+  }
+  /// Frees the memory; returns the bytes freed.
+  std::size_t release() {
+    const std::size_t freed = bytes();
+    std::free(data_);
+    data_ = nullptr;
+    size_ = 0;
+    return freed;
+  }
+  std::size_t size() const { return size_; }
+  std::size_t bytes() const { return size_ * sizeof(T); }
+  T* data() { return data_; }
+  const T* data() const { return data_; }
+  T& operator[](std::size_t i) { return data_[i]; }
+  const T& operator[](std::size_t i) const { return data_[i]; }
+
+ private:
+  void allocate(std::size_t n) {
+    std::free(data_);
+    data_ = nullptr;
+    size_ = 0;
+    data_ = static_cast<T*>(std::calloc(n, sizeof(T)));
+    if (data_ == nullptr) throw std::bad_alloc();
+    size_ = n;
+  }
+  T* data_ = nullptr;
+  std::size_t size_ = 0;
 };
 
 struct SearchNode {
@@ -80,19 +146,33 @@ struct SearchNode {
   Cost g;
 };
 
-/// Per-worker memory for grid searches, reused across searches and queries.
+/// Which open list a search uses (see with_search_kernel).
+enum class QueueKind : std::uint8_t { buckets, radix, heap };
+
+/// Per-worker memory for grid searches, reused across searches and queries (the engine's A* and
+/// R* share one). Per padded cell: one SearchNode (16 B), plus the one open list in use, whose
+/// entries are at most open_list_limit(cells) (16 B each at most). Open lists not in use keep
+/// at most kIdleQueueBytes each.
 class GridSearchSpace {
  public:
-  /// Starts a new search over a grid of the given padded size; O(1) except when the grid grows
-  /// or, once in 2^31 searches, when the stamps wrap.
-  void reserve(std::size_t padded_size) {
-    if (nodes_.size() < padded_size) nodes_.resize(padded_size, SearchNode{0, kNoNode, 0});
+  /// An idle open list holding more than this is released when another kind is used.
+  static constexpr std::size_t kIdleQueueBytes = std::size_t{4} << 20;
+  /// Compaction slack of the open lists (entries); see weighted_astar.
+  static constexpr std::size_t kQueueSlack = std::size_t{1} << 16;
+  /// The most entries an open list holds in a search over padded_size cells: weighted_astar
+  /// compacts it whenever it holds more than 1.5·open + kQueueSlack entries (open ≤ cells), and
+  /// one expansion adds at most 8.
+  static constexpr std::size_t open_list_limit(std::size_t padded_size) {
+    return padded_size + padded_size / 2 + kQueueSlack + 16;
   }
+
+  /// Makes room for a grid of the given padded size; O(1) (fresh memory is zeroed lazily).
+  void reserve(std::size_t padded_size) { nodes_.ensure(padded_size); }
+  /// Starts a new search over a grid of the given padded size; O(1).
   void begin(std::size_t padded_size) {
     reserve(padded_size);
     if (generation_ >= std::numeric_limits<std::uint32_t>::max() - 4) {
-      for (auto& n : nodes_)
-        n.stamp = 0;
+      nodes_.zero();
       generation_ = 0;
     }
     generation_ += 2;
@@ -100,12 +180,46 @@ class GridSearchSpace {
   std::uint32_t open_stamp() const { return generation_; }
   std::uint32_t closed_stamp() const { return generation_ + 1; }
   SearchNode* nodes() { return nodes_.data(); }
-  BucketQueue& buckets() { return buckets_; }
-  BinaryHeap& heap() { return heap_; }
-  RadixHeap& radix() { return radix_; }
+  const SearchNode* nodes() const { return nodes_.data(); }
+  std::size_t node_count() const { return nodes_.size(); }
+
+  /// The open list of the given kind, releasing idle ones that hold more than kIdleQueueBytes.
+  BucketQueue& buckets() {
+    use(QueueKind::buckets);
+    return buckets_;
+  }
+  BinaryHeap& heap() {
+    use(QueueKind::heap);
+    return heap_;
+  }
+  RadixHeap& radix() {
+    use(QueueKind::radix);
+    return radix_;
+  }
+
+  std::size_t bytes() const {
+    return nodes_.bytes() + buckets_.bytes() + heap_.bytes() + radix_.bytes();
+  }
+  /// Frees the open lists, then the nodes, until at most keep_bytes are held; returns the bytes
+  /// freed.
+  std::size_t trim(std::size_t keep_bytes) {
+    const std::size_t before = bytes();
+    if (before <= keep_bytes) return 0;
+    buckets_.release();
+    heap_.release();
+    radix_.release();
+    if (bytes() > keep_bytes) nodes_.release();
+    return before - bytes();
+  }
 
  private:
-  std::vector<SearchNode> nodes_;
+  void use(QueueKind kind) {
+    if (kind != QueueKind::buckets && buckets_.bytes() > kIdleQueueBytes) buckets_.release();
+    if (kind != QueueKind::heap && heap_.bytes() > kIdleQueueBytes) heap_.release();
+    if (kind != QueueKind::radix && radix_.bytes() > kIdleQueueBytes) radix_.release();
+  }
+
+  ZeroedArray<SearchNode> nodes_;
   std::uint32_t generation_ = 0;
   BucketQueue buckets_;
   BinaryHeap heap_;
@@ -149,7 +263,7 @@ SearchOutcome weighted_astar(const SearchSetup& setup, GridSearchSpace& space, Q
   const Cell goal = grid.cell_of_raw(target);
 
   space.begin(grid.padded_size());
-  open.clear();
+  open.reset(GridSearchSpace::open_list_limit(grid.padded_size()));
   SearchNode* nodes = space.nodes();
   const std::uint32_t open_stamp = space.open_stamp();
   const std::uint32_t closed_stamp = space.closed_stamp();
@@ -159,6 +273,16 @@ SearchOutcome weighted_astar(const SearchSetup& setup, GridSearchSpace& space, Q
     const Cost dy = y > goal.y ? y - goal.y : goal.y - y;
     const Cost lo = dx < dy ? dx : dy;
     return c_d * lo + c_hv * ((dx < dy ? dy : dx) - lo);
+  };
+
+  // Lazy deletion leaves stale entries behind; once they outnumber half the open nodes (plus a
+  // slack) the open list drops them, so it holds at most open_list_limit(cells) entries. Each
+  // compaction removes a third of the entries at least: O(1) amortised per push.
+  std::size_t open_nodes = 1;
+  auto live = [&](Cost key, std::uint32_t n) {
+    if (nodes[n].stamp != open_stamp) return false;
+    const Cell c = grid.cell_of_raw(n);
+    return key == nodes[n].g + weigh(h_of(c.x, c.y), w);
   };
 
   SearchOutcome out;
@@ -178,9 +302,14 @@ SearchOutcome weighted_astar(const SearchSetup& setup, GridSearchSpace& space, Q
 
   while (!open.empty()) {
     const std::uint32_t u = open.pop();
+    if (const std::uint64_t work = open.take_work(); work != 0 && !meter.tick(work / 16)) {
+      out.end = SearchEnd::budget;
+      return out;
+    }
     SearchNode& nu = nodes[u];
     if (nu.stamp == closed_stamp) continue;  // a stale duplicate
     nu.stamp = closed_stamp;
+    --open_nodes;
     if (u == target) {
       out.end = SearchEnd::found;
       out.cost = nu.g;
@@ -197,6 +326,10 @@ SearchOutcome weighted_astar(const SearchSetup& setup, GridSearchSpace& space, Q
         const Cost f = nodes[n].g + h_of(c.x, c.y);
         if (f < bound) bound = f;
       });
+      if (!meter.tick(open.size() / 4)) {
+        out.end = SearchEnd::budget;
+        return out;
+      }
       out.end = SearchEnd::limit;
       out.open_lower_bound = bound;
       return out;
@@ -234,9 +367,17 @@ SearchOutcome weighted_astar(const SearchSetup& setup, GridSearchSpace& space, Q
         continue;
       } else {
         ++out.generated;
+        ++open_nodes;
       }
       nv = {open_stamp, u, ng};
       open.push(ng + weigh(h_of(ux + dxs[d], uy + dys[d]), w), ng, v);
+    }
+    if (open.size() > open_nodes + open_nodes / 2 + GridSearchSpace::kQueueSlack) {
+      open.retain(live);
+      if (!meter.tick(open.take_work() / 4)) {
+        out.end = SearchEnd::budget;
+        return out;
+      }
     }
   }
   out.end = SearchEnd::exhausted;
@@ -254,8 +395,26 @@ inline void append_path(GridSearchSpace& space, std::uint32_t source, std::uint3
   std::reverse(out.begin() + static_cast<std::ptrdiff_t>(first), out.end());
 }
 
+/// Appends the cells from source (inclusive) to target (inclusive) to out, after a search that
+/// found target; charges the walk to the meter (false: the budget ran out, out is partial).
+inline bool append_cells(const Grid& grid, const GridSearchSpace& space, std::uint32_t source,
+                         std::uint32_t target, std::vector<Cell>& out, BudgetMeter& meter) {
+  const SearchNode* nodes = space.nodes();
+  const std::size_t first = out.size();
+  std::uint64_t walked = 0;
+  for (std::uint32_t n = target;; n = nodes[n].parent) {
+    out.push_back(grid.cell_of_raw(n));
+    if (n == source) break;
+    if ((++walked & 4095) == 0 && !meter.tick(4096 / 16)) return false;
+  }
+  std::reverse(out.begin() + static_cast<std::ptrdiff_t>(first), out.end());
+  return true;
+}
+
 /// Dispatches once per search on the diagonal rule and the open list the cost model allows:
-/// buckets while keys stay dense (small integer step costs), a radix heap for A* (monotone keys)
+/// buckets for small integer step costs (c_d ≤ 1024: A*'s keys then span at most 2·c_d + 1
+/// buckets, and a weighted search whose keys spread beyond BucketQueue::kMaxRingBuckets spills
+/// into a heap, so the ring's memory never grows with w·h), a radix heap for A* (monotone keys)
 /// with spread keys, a binary heap for weighted searches with spread keys.
 template <class F>
 decltype(auto) with_search_kernel(const CostModel& costs, double weight, DiagonalRule rule,

@@ -7,10 +7,12 @@
 
 namespace rstar::core::detail {
 
-/// A* (weight 1) and weighted A*.
-std::unique_ptr<Planner> make_astar_planner();
-/// R*, both variants.
-std::unique_ptr<Planner> make_rstar_planner();
+class GridSearchSpace;
+
+/// A* (weight 1) and weighted A*, searching in `space` (which must outlive the planner).
+std::unique_ptr<Planner> make_astar_planner(GridSearchSpace& space);
+/// R*, both variants; its local searches use `space`.
+std::unique_ptr<Planner> make_rstar_planner(GridSearchSpace& space);
 
 /// Converts padded indices to cells.
 std::vector<Cell> to_cells(const Grid& grid, const std::vector<std::uint32_t>& indices);

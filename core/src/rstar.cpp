@@ -54,6 +54,10 @@ namespace {
 constexpr std::uint32_t kNone = UINT32_MAX;
 /// The tail-safe work cap is never below this many expansions, so small grids keep plain R*.
 constexpr std::uint64_t kMinWorkCap = 20'000;
+/// The most bytes Γ (states, edges, their local paths, OPEN) may hold: beyond it R* finishes
+/// with one weighted A*, as at the work cap. A constant, so that no K, Δ or m can make R*'s
+/// memory grow past what the grid's cells allow (Engine::workspace_bound).
+constexpr std::size_t kGraphBytes = std::size_t{40} << 20;
 
 enum class EdgeState : std::uint8_t { untried, failed, computed, unreachable };
 
@@ -99,15 +103,35 @@ struct Later {
 
 class RStarPlanner final : public Planner {
  public:
+  explicit RStarPlanner(GridSearchSpace& local) : local_(local) {}
+
   void prepare(const Grid& grid) override {
     const std::size_t n = grid.padded_size();
     local_.reserve(n);
-    if (cell_stamp_.size() < n) {
-      cell_stamp_.resize(n, 0);
-      cell_state_.resize(n, kNone);
-      mark_.resize(n, 0);
-      reach_.resize(n, 0);
+    cell_stamp_.ensure(n);
+    cell_state_.ensure(n);
+    reach_.ensure(n);
+  }
+
+  std::size_t workspace_bytes() const override { return graph_bytes() + cell_bytes(); }
+
+  std::size_t trim(std::size_t keep_bytes) override {
+    const std::size_t before = workspace_bytes();
+    if (before <= keep_bytes) return 0;
+    release_vector(states_);
+    release_vector(edges_);
+    release_vector(paths_);
+    release_vector(open_);
+    release_vector(candidates_);
+    release_vector(chain_);
+    release_vector(circle_);
+    circle_radius_ = -1;
+    if (workspace_bytes() > keep_bytes) {
+      cell_stamp_.release();
+      cell_state_.release();
+      reach_.release();
     }
+    return before - workspace_bytes();
   }
 
   PlanResult plan(const Grid& grid, const Query& query, const Budget& budget) override {
@@ -192,10 +216,13 @@ class RStarPlanner final : public Planner {
           t.local_expansions += out.expansions;
           t.local_peak_cells = std::max<std::uint64_t>(t.local_peak_cells, out.generated);
           if (out.end == SearchEnd::budget) {
-            if (meter.soft_stopped()) return finish_with_wastar(grid, query, meter, result);
+            if (meter.soft_stopped())
+              return finish_with_wastar(grid, query, meter, result, kWorkCap);
             return finish(meter.status(), meter.why());
           }
-          if (!reevaluate(id, out)) {
+          const bool kept = reevaluate(id, out, meter);
+          if (graph_full()) return finish_with_wastar(grid, query, meter, result, kMemoryCap);
+          if (!kept) {
             if (id == goal_id())
               return finish(Status::no_path, "the goal is not reachable from the start");
             if (component_known_ && reach_[goal_cell_] != query_stamp_) {
@@ -212,27 +239,39 @@ class RStarPlanner final : public Planner {
         }
         ++t.expansions;
         if (!meter.charge()) {
-          if (meter.soft_stopped()) return finish_with_wastar(grid, query, meter, result);
+          if (meter.soft_stopped()) return finish_with_wastar(grid, query, meter, result, kWorkCap);
           return finish(meter.status(), meter.why());
         }
-        expand(id, rng);
+        expand(id, rng, meter);
+        if (graph_full()) return finish_with_wastar(grid, query, meter, result, kMemoryCap);
+        if (!meter.tick(0)) return finish(meter.status(), meter.why());
       }
       // OPEN ran dry before the goal came within Δ of an expanded state (every draw blocked, out of
       // the grid or closed). Completeness fallback: connect the goal to the closed state with the
       // best g + h; its local search, unlimited once AVOID, finds the path or proves there is none.
       if (fallback_done || goal_id() != kNone) break;
       fallback_done = true;
-      connect_goal();
+      connect_goal(meter);
     }
     return finish(Status::no_path, "the goal is not reachable from the start");
   }
 
-  /// Weighted A* from start to goal with the query's weight, after R* hit its work cap.
+  enum Cap : std::uint8_t { kWorkCap, kMemoryCap };
+
+  /// Weighted A* from start to goal with the query's weight, after R* hit its work cap or Γ its
+  /// memory cap.
   PlanResult finish_with_wastar(const Grid& grid, const Query& query, BudgetMeter& meter,
-                                PlanResult& result) {
+                                PlanResult& result, Cap cap) {
     Telemetry& t = result.telemetry;
     t.cells = states_.size();
     meter.lift_soft_cap();
+    if (cap == kMemoryCap) {
+      // Γ is done with: let the weighted A* have its memory.
+      release_vector(states_);
+      release_vector(edges_);
+      release_vector(paths_);
+      release_vector(open_);
+    }
     const SearchSetup setup{&grid, costs_, weight_};
     const std::uint32_t source = grid.raw_index(query.start);
     const SearchOutcome out = with_search_kernel(
@@ -244,12 +283,16 @@ class RStarPlanner final : public Planner {
     t.local_peak_cells = std::max<std::uint64_t>(t.local_peak_cells, out.generated);
     switch (out.end) {
       case SearchEnd::found: {
+        if (!append_cells(grid, local_, source, goal_cell_, result.path, meter)) {
+          result.path.clear();
+          result.status = meter.status();
+          result.message = meter.why();
+          return std::move(result);
+        }
         result.status = Status::ok;
-        result.message = "R* reached its work cap; the path was finished by weighted A*";
-        cells_.clear();
-        cells_.push_back(source);
-        append_path(local_, source, goal_cell_, cells_);
-        result.path = to_cells(grid, cells_);
+        result.message = cap == kWorkCap
+                             ? "R* reached its work cap; the path was finished by weighted A*"
+                             : "R* reached its memory cap; the path was finished by weighted A*";
         t.cost = costs_.to_units(out.cost);
         t.length = path_length(result.path);
         return std::move(result);
@@ -267,7 +310,8 @@ class RStarPlanner final : public Planner {
     return std::move(result);
   }
 
-  void connect_goal() {
+  void connect_goal(BudgetMeter& meter) {
+    meter.tick(states_.size() / 8);
     std::uint32_t best = kNone;
     Cost best_f = kInfiniteCost;
     for (std::uint32_t i = 0; i < states_.size(); ++i) {
@@ -291,8 +335,8 @@ class RStarPlanner final : public Planner {
 
   void begin_query() {
     if (query_stamp_ == UINT32_MAX) {
-      std::fill(cell_stamp_.begin(), cell_stamp_.end(), 0);
-      std::fill(reach_.begin(), reach_.end(), 0);
+      cell_stamp_.zero();
+      reach_.zero();
       query_stamp_ = 0;
     }
     ++query_stamp_;
@@ -340,7 +384,7 @@ class RStarPlanner final : public Planner {
 
   /// Applies a local search's outcome to the state and puts it back into OPEN. False when the
   /// state has been proved unreachable and dropped.
-  bool reevaluate(std::uint32_t id, const SearchOutcome& out) {
+  bool reevaluate(std::uint32_t id, const SearchOutcome& out, BudgetMeter& meter) {
     State& s = states_[id];
     Edge& e = edges_[s.bp];
     switch (out.end) {
@@ -359,7 +403,7 @@ class RStarPlanner final : public Planner {
       case SearchEnd::exhausted:
         e.state = EdgeState::unreachable;
         s.dead = true;
-        if (!paper_ && !component_known_) learn_component();
+        if (!paper_ && !component_known_) learn_component(meter);
         return false;
       case SearchEnd::budget:
         break;
@@ -369,7 +413,7 @@ class RStarPlanner final : public Planner {
         static_cast<double>(states_[e.from].g + e.clow) > weight_ * static_cast<double>(s.h_start);
     if (reparent) {
       if (paper_) s.avoid = true;
-      s.bp = best_predecessor(s);
+      s.bp = best_predecessor(s, meter);
     }
     s.g = states_[edges_[s.bp].from].g + edges_[s.bp].clow;
     push(id);
@@ -379,11 +423,13 @@ class RStarPlanner final : public Planner {
   /// The in-edge minimising g(pred) + estimate. In the tail-safe variant an edge whose limited
   /// search failed is taken only when no untried or computed edge is left: a state is avoided
   /// only when all its predecessor edges are.
-  std::uint32_t best_predecessor(const State& s) const {
+  std::uint32_t best_predecessor(const State& s, BudgetMeter& meter) const {
     std::uint32_t best = kNone;
     Cost best_g = kInfiniteCost;
     bool best_failed = true;
+    std::uint64_t walked = 0;
     for (std::uint32_t in = s.first_in; in != kNone; in = edges_[in].next_in) {
+      ++walked;
       const Edge& cand = edges_[in];
       if (cand.state == EdgeState::unreachable) continue;
       const bool failed = !paper_ && cand.state == EdgeState::failed;
@@ -394,17 +440,19 @@ class RStarPlanner final : public Planner {
         best_failed = failed;
       }
     }
+    meter.tick(walked / 8);
     return best;  // never kNone while the state has an edge that is not unreachable
   }
 
   /// After an exhausted local search from a reachable state, its CLOSED is the start's component.
-  void learn_component() {
+  void learn_component(BudgetMeter& meter) {
     const SearchNode* nodes = local_.nodes();
     const std::uint32_t closed = local_.closed_stamp();
     const std::size_t n = grid_->padded_size();
     for (std::size_t i = 0; i < n; ++i) {
       if (nodes[i].stamp == closed) reach_[i] = query_stamp_;
     }
+    meter.tick(n / 16);
     component_known_ = true;
   }
 
@@ -412,14 +460,15 @@ class RStarPlanner final : public Planner {
     return spacing_ == 1 ? v : ((v + spacing_ / 2) / spacing_) * spacing_;
   }
 
-  void expand(std::uint32_t id, Rng& rng) {
+  void expand(std::uint32_t id, Rng& rng, BudgetMeter& meter) {
     states_[id].closed = true;
     const Cell c = states_[id].xy;
     const std::uint32_t self = states_[id].cell;
-    if (++mark_stamp_ == 0) {
-      std::fill(mark_.begin(), mark_.end(), 0);
-      mark_stamp_ = 1;
-    }
+    // The local searches' node stamps mark the cells drawn (no local search is running now).
+    local_.begin(grid_->padded_size());
+    SearchNode* mark = local_.nodes();
+    const std::uint32_t mark_stamp = local_.open_stamp();
+    meter.tick(circle_.size() / 8 + static_cast<std::uint64_t>(params_.k));
     candidates_.clear();
     for (const Cell off : circle_) {
       Cell x{c.x + off.x, c.y + off.y};
@@ -427,9 +476,9 @@ class RStarPlanner final : public Planner {
       x = {snap(x.x), snap(x.y)};
       if (!grid_->is_free(x)) continue;
       const std::uint32_t cell = grid_->raw_index(x);
-      if (cell == self || mark_[cell] == mark_stamp_) continue;
+      if (cell == self || mark[cell].stamp == mark_stamp) continue;
       if (component_known_ && reach_[cell] != query_stamp_) continue;
-      mark_[cell] = mark_stamp_;
+      mark[cell].stamp = mark_stamp;
       candidates_.push_back(cell);
     }
     const auto n = static_cast<std::uint32_t>(candidates_.size());
@@ -467,19 +516,38 @@ class RStarPlanner final : public Planner {
     chain_.clear();
     for (std::uint32_t s = goal; s != start; s = edges_[states_[s].bp].from)
       chain_.push_back(states_[s].bp);
-    cells_.clear();
-    cells_.push_back(states_[start].cell);
+    std::vector<Cell>& path = result.path;
+    path.push_back(states_[start].xy);
     Cost cost = 0;
     for (auto it = chain_.rbegin(); it != chain_.rend(); ++it) {
       const Edge& e = edges_[*it];
-      cells_.insert(cells_.end(), paths_.begin() + e.path_begin,
-                    paths_.begin() + e.path_begin + e.path_size);
+      for (std::uint32_t i = e.path_begin; i < e.path_begin + e.path_size; ++i)
+        path.push_back(grid_->cell_of_raw(paths_[i]));
       cost += e.clow;
     }
-    result.path = to_cells(*grid_, cells_);
     result.telemetry.cost = costs_.to_units(cost);
     result.telemetry.length = path_length(result.path);
   }
+
+  std::size_t graph_bytes() const {
+    return states_.capacity() * sizeof(State) + edges_.capacity() * sizeof(Edge) +
+           paths_.capacity() * sizeof(std::uint32_t) + open_.capacity() * sizeof(OpenEntry) +
+           candidates_.capacity() * sizeof(std::uint32_t) +
+           chain_.capacity() * sizeof(std::uint32_t) + circle_.capacity() * sizeof(Cell);
+  }
+  std::size_t cell_bytes() const {
+    return cell_stamp_.bytes() + cell_state_.bytes() + reach_.bytes();
+  }
+  /// Γ's bytes in use (graph_bytes() counts what it holds: at most twice this, as a vector's
+  /// capacity is at most twice the most it has held).
+  std::size_t graph_used_bytes() const {
+    return states_.size() * sizeof(State) + edges_.size() * sizeof(Edge) +
+           paths_.size() * sizeof(std::uint32_t) + open_.size() * sizeof(OpenEntry);
+  }
+  /// Γ grows by at most one expansion (K + 1 edges, states and OPEN entries) or one local path
+  /// between two checks, so checking its use against half the cap keeps what it holds within
+  /// kGraphBytes plus one expansion or path.
+  bool graph_full() const { return graph_used_bytes() > kGraphBytes / 2; }
 
   // Per query.
   const Grid* grid_ = nullptr;
@@ -495,28 +563,25 @@ class RStarPlanner final : public Planner {
   bool component_known_ = false;
 
   // Reused across queries.
-  GridSearchSpace local_;
+  GridSearchSpace& local_;
   std::vector<State> states_;
   std::vector<Edge> edges_;
   std::vector<std::uint32_t> paths_;
   std::vector<OpenEntry> open_;
-  std::vector<std::uint32_t> cell_stamp_;
-  std::vector<std::uint32_t> cell_state_;
-  std::vector<std::uint32_t> mark_;
-  std::vector<std::uint32_t> reach_;
+  ZeroedArray<std::uint32_t> cell_stamp_;
+  ZeroedArray<std::uint32_t> cell_state_;
+  ZeroedArray<std::uint32_t> reach_;
   std::uint32_t query_stamp_ = 0;
-  std::uint32_t mark_stamp_ = 0;
   std::vector<Cell> circle_;
   std::int32_t circle_radius_ = -1;
   std::vector<std::uint32_t> candidates_;
   std::vector<std::uint32_t> chain_;
-  std::vector<std::uint32_t> cells_;
 };
 
 }  // namespace
 
-std::unique_ptr<Planner> make_rstar_planner() {
-  return std::make_unique<RStarPlanner>();
+std::unique_ptr<Planner> make_rstar_planner(GridSearchSpace& space) {
+  return std::make_unique<RStarPlanner>(space);
 }
 
 }  // namespace rstar::core::detail

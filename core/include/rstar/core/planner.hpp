@@ -3,6 +3,7 @@
 // per query; the hot loops behind this seam are templates over flat arrays.
 
 #include <chrono>
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <stop_token>
@@ -112,10 +113,24 @@ class Planner {
   virtual void prepare(const Grid& grid) = 0;
   /// The query has been validated (see Engine).
   virtual PlanResult plan(const Grid& grid, const Query& query, const Budget& budget) = 0;
+  /// Bytes of workspace this planner holds (memory it shares with others excluded).
+  virtual std::size_t workspace_bytes() const { return 0; }
+  /// Frees workspace until at most keep_bytes are held; returns the bytes freed.
+  virtual std::size_t trim(std::size_t /*keep_bytes*/) { return 0; }
 };
 
-/// What one worker holds: a planner per algorithm, each with its reusable workspace. Validates
-/// every query, then dispatches once to the chosen algorithm.
+namespace detail {
+class GridSearchSpace;
+}  // namespace detail
+
+/// What one worker holds: a planner per algorithm, each with its reusable workspace (the grid
+/// search's per-cell nodes and open lists are shared by all of them). Validates every query,
+/// then dispatches once to the chosen algorithm.
+///
+/// Bounded work: every query stops within a few microseconds of its deadline (every loop that can
+/// run long is charged to the budget; growing the workspace is O(1), fresh pages are zeroed on
+/// first touch as the search reaches them), and the workspace never holds more than
+/// workspace_bound(cells).
 class Engine {
  public:
   Engine();
@@ -127,7 +142,26 @@ class Engine {
 
   PlanResult plan(const Grid& grid, const Query& query, const Budget& budget = {});
 
+  /// Bytes the engine's planners hold in their workspaces now (allocated, whether touched or
+  /// not: an upper bound on what they add to the process's RSS).
+  std::size_t workspace_bytes() const;
+  /// Releases workspace memory (really frees it) until at most keep_bytes are held; returns the
+  /// bytes freed. trim(0) frees everything; the engine stays usable and regrows on demand (a
+  /// query after a trim pays for touching fresh pages, within its budget). The server calls it
+  /// after each reply.
+  std::size_t trim(std::size_t keep_bytes);
+  /// The most bytes workspace_bytes() can reach, at any moment of any query, after queries on
+  /// grids of at most `cells` cells (width × height) since the engine was made or trimmed to 0:
+  /// kWorkspaceBytesPerCell per padded cell (assuming a square grid's padding, see the .cpp) plus
+  /// kWorkspaceConstantBytes. Holds for every query validate() accepts: any algorithm, weight, K,
+  /// Δ, m, cost model and grid.
+  static std::size_t workspace_bound(std::size_t cells);
+  static constexpr std::size_t kWorkspaceBytesPerCell = 64;
+  static constexpr std::size_t kWorkspaceConstantBytes = std::size_t{64} << 20;
+
  private:
+  // Declared first so that it outlives the planners that refer to it.
+  std::unique_ptr<detail::GridSearchSpace> space_;
   std::unique_ptr<Planner> astar_;
   std::unique_ptr<Planner> rstar_;
 };
