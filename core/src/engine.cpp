@@ -116,16 +116,18 @@ std::size_t Engine::trim(std::size_t keep_bytes) {
   return before - workspace_bytes();
 }
 
-std::size_t Engine::workspace_bound(std::size_t cells) {
-  // The padded grid of a w × h grid has (w + 2)(h + 2) cells: at most cells + 2(w + h) + 4, and
-  // w + h ≤ cells + 1. A square grid's padding, 4·sqrt(cells) + 4, is what the figure assumes;
-  // the bound takes the worst shape (a 1 × n strip) so that it holds for every grid.
-  const std::size_t padded = cells + 2 * (cells + 1) + 4;
+std::size_t Engine::workspace_bound(std::size_t width, std::size_t height) {
   // Per padded cell: the search node (16 B), R*'s per-cell arrays (12 B), and the open list in
-  // use, at most open_list_limit = 1.5 entries per cell of 24 B (16 B for a heap entry, plus the
-  // ring's 8 B pool entry at the moment the ring spills into the heap): 64 B.
-  static_assert(sizeof(detail::SearchNode) + 12 + 36 <= kWorkspaceBytesPerCell);
-  return kWorkspaceBytesPerCell * padded + kWorkspaceConstantBytes;
+  // use, at most GridSearchSpace::open_list_limit = 1.5 entries per cell (plus a constant) of at
+  // most 24 B (a 16 B heap entry, plus the ring's 8 B pool entry while the ring spills into the
+  // heap). The constant covers the open lists' slack, the ring's buckets, idle open lists, R*'s
+  // Γ cap and successor circle (see kWorkspaceConstantBytes in the README).
+  static_assert(sizeof(detail::SearchNode) + 12 + 24 * 3 / 2 <= kWorkspaceBytesPerCell);
+  return kWorkspaceBytesPerCell * (width + 2) * (height + 2) + kWorkspaceConstantBytes;
+}
+
+std::size_t Engine::workspace_bound(std::size_t cells) {
+  return kWorkspaceBytesPerCell * (3 * cells + 6) + kWorkspaceConstantBytes;
 }
 
 }  // namespace rstar::core

@@ -156,7 +156,7 @@ enum class QueueKind : std::uint8_t { buckets, radix, heap };
 class GridSearchSpace {
  public:
   /// An idle open list holding more than this is released when another kind is used.
-  static constexpr std::size_t kIdleQueueBytes = std::size_t{4} << 20;
+  static constexpr std::size_t kIdleQueueBytes = std::size_t{2} << 20;
   /// Compaction slack of the open lists (entries); see weighted_astar.
   static constexpr std::size_t kQueueSlack = std::size_t{1} << 16;
   /// The most entries an open list holds in a search over padded_size cells: weighted_astar

@@ -261,7 +261,7 @@ class BucketQueue {
 
  private:
   static constexpr std::uint32_t kNil = UINT32_MAX;
-  static constexpr std::size_t kIdleHeapBytes = std::size_t{4} << 20;
+  static constexpr std::size_t kIdleHeapBytes = std::size_t{2} << 20;
   struct Link {
     std::uint32_t node;
     std::uint32_t next;

@@ -57,7 +57,7 @@ constexpr std::uint64_t kMinWorkCap = 20'000;
 /// The most bytes Γ (states, edges, their local paths, OPEN) may hold: beyond it R* finishes
 /// with one weighted A*, as at the work cap. A constant, so that no K, Δ or m can make R*'s
 /// memory grow past what the grid's cells allow (Engine::workspace_bound).
-constexpr std::size_t kGraphBytes = std::size_t{40} << 20;
+constexpr std::size_t kGraphBytes = std::size_t{48} << 20;
 
 enum class EdgeState : std::uint8_t { untried, failed, computed, unreachable };
 
@@ -221,7 +221,8 @@ class RStarPlanner final : public Planner {
             return finish(meter.status(), meter.why());
           }
           const bool kept = reevaluate(id, out, meter);
-          if (graph_full()) return finish_with_wastar(grid, query, meter, result, kMemoryCap);
+          if (path_refused_ || graph_full())
+            return finish_with_wastar(grid, query, meter, result, kMemoryCap);
           if (!kept) {
             if (id == goal_id())
               return finish(Status::no_path, "the goal is not reachable from the start");
@@ -341,6 +342,7 @@ class RStarPlanner final : public Planner {
     }
     ++query_stamp_;
     component_known_ = false;
+    path_refused_ = false;
     avoid_labels_ = 0;
     states_.clear();
     edges_.clear();
@@ -389,6 +391,13 @@ class RStarPlanner final : public Planner {
     Edge& e = edges_[s.bp];
     switch (out.end) {
       case SearchEnd::found:
+        // The path has at most cost / c_hv + 1 cells: leave it unstored when Γ would pass its
+        // cap (the caller then finishes with weighted A*).
+        if (graph_full(static_cast<std::size_t>(out.cost / costs_.straight + 1) *
+                       sizeof(std::uint32_t))) {
+          path_refused_ = true;
+          return true;
+        }
         e.state = EdgeState::computed;
         e.clow = out.cost;
         e.path_begin = static_cast<std::uint32_t>(paths_.size());
@@ -493,7 +502,9 @@ class RStarPlanner final : public Planner {
     }
 
     const Cost g = states_[id].g;
+    std::uint32_t drawn = 0;
     for (const std::uint32_t cell : candidates_) {
+      if ((++drawn & 255) == 0 && graph_full()) return;
       const std::uint32_t to = state_at(cell);  // may grow states_: no references across it
       State& t = states_[to];
       if (t.closed || t.dead) continue;
@@ -544,10 +555,13 @@ class RStarPlanner final : public Planner {
     return states_.size() * sizeof(State) + edges_.size() * sizeof(Edge) +
            paths_.size() * sizeof(std::uint32_t) + open_.size() * sizeof(OpenEntry);
   }
-  /// Γ grows by at most one expansion (K + 1 edges, states and OPEN entries) or one local path
-  /// between two checks, so checking its use against half the cap keeps what it holds within
-  /// kGraphBytes plus one expansion or path.
-  bool graph_full() const { return graph_used_bytes() > kGraphBytes / 2; }
+  /// Checked after every expansion and local search, every 256 successors within an expansion,
+  /// and before a local path is stored: Γ's use stays within half the cap plus 256 successors, so
+  /// what it holds (a vector's capacity is at most twice its peak size) stays within kGraphBytes
+  /// plus a little.
+  bool graph_full(std::size_t more_bytes = 0) const {
+    return graph_used_bytes() + more_bytes > kGraphBytes / 2;
+  }
 
   // Per query.
   const Grid* grid_ = nullptr;
@@ -561,6 +575,7 @@ class RStarPlanner final : public Planner {
   std::uint32_t goal_cell_ = 0;
   std::uint64_t avoid_labels_ = 0;
   bool component_known_ = false;
+  bool path_refused_ = false;  ///< a local path was not stored: Γ is at its cap
 
   // Reused across queries.
   GridSearchSpace& local_;

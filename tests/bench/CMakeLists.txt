@@ -17,3 +17,9 @@ target_compile_definitions(rstar_service_bench PRIVATE
 # The wire conversions of a request's grid (prints figures; not a test).
 add_executable(rstar_wire_bench bench_wire.cpp)
 target_link_libraries(rstar_wire_bench PRIVATE rstar_build_flags rstar::wire benchmark::benchmark)
+
+# What one request can cost a worker: time, expansions and peak RSS of weighted A* and R* at their
+# extreme accepted parameters on a 4096² grid with a wall, each run in a forked child (prints
+# figures; not a test).
+add_executable(rstar_bounds_bench bench_bounds.cpp)
+target_link_libraries(rstar_bounds_bench PRIVATE rstar_build_flags rstar::core)

@@ -151,10 +151,14 @@ class Engine {
   /// after each reply.
   std::size_t trim(std::size_t keep_bytes);
   /// The most bytes workspace_bytes() can reach, at any moment of any query, after queries on
-  /// grids of at most `cells` cells (width × height) since the engine was made or trimmed to 0:
-  /// kWorkspaceBytesPerCell per padded cell (assuming a square grid's padding, see the .cpp) plus
-  /// kWorkspaceConstantBytes. Holds for every query validate() accepts: any algorithm, weight, K,
-  /// Δ, m, cost model and grid.
+  /// grids of at most width × height cells since the engine was made or trim(0)'d:
+  /// kWorkspaceBytesPerCell per padded cell, (width + 2) · (height + 2), plus
+  /// kWorkspaceConstantBytes. Holds for every query validate() accepts: any algorithm, weight,
+  /// K, Δ, m, cost model and grid. Memory the process adds beyond the workspace for a query is
+  /// its result (the path, at most 8 B per cell) and, transiently, malloc's own slack.
+  static std::size_t workspace_bound(std::size_t width, std::size_t height);
+  /// The same for any grid of at most `cells` cells whatever its shape (a 1 × n strip has the
+  /// most padding: 3·cells + 6 padded cells).
   static std::size_t workspace_bound(std::size_t cells);
   static constexpr std::size_t kWorkspaceBytesPerCell = 64;
   static constexpr std::size_t kWorkspaceConstantBytes = std::size_t{64} << 20;
