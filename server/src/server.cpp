@@ -304,8 +304,10 @@ class Server::Impl {
   std::optional<wire::Guid> sender_of(const Reader& reader, std::uint64_t publication);
   /// False (and answered forbidden to the sender, counted and logged) unless `client_id`
   /// belongs to the participant that wrote the sample.
+  /// A request that is malformed as well (`problem`) is answered malformed, to the sender too.
   bool authorised(std::optional<wire::Guid> sender, const wire::Guid& client_id,
-                  std::uint64_t request_id, std::string_view what);
+                  std::uint64_t request_id, std::string_view what,
+                  const Validation* problem = nullptr);
   void handle_cancel(const wire::CancelMsg& msg);
   void expire_queued(Clock::time_point now);
   void begin_shutdown();
@@ -378,6 +380,8 @@ class Server::Impl {
   SenderDirectory senders_;
   PerSenderLogLimit forbidden_log_, map_log_;
   std::vector<wire::Received<wire::PlanRequestMsg>> request_batch_;
+  /// The transit of the request being handled, for the replies intake gives (under the lock).
+  std::int64_t intake_transit_us_ = 0;
   // Replies made under IntakeLock, for the DDS thread to write.
   mutable std::mutex deferred_mutex_;
   std::vector<wire::PlanReplyMsg> deferred_;
@@ -827,10 +831,11 @@ bool Server::Impl::take_requests(Phase phase) {
     try {
       // Before anything else: a request acts only for the participant that wrote it.
       if (!authorised(sender_of(*requests_, sample.publication), sample.msg.client_id,
-                      sample.msg.request_id, "request")) {
+                      sample.msg.request_id, "request", &sample.problem)) {
         continue;
       }
       track_client(sample.publication, sample.msg.client_id);
+      intake_transit_us_ = transit_us(sample.source_time_ns);
       handle_request(sample, phase);
     } catch (const std::exception& e) {
       // handle_request answers every failure it knows; this is for the ones it does not.
@@ -903,8 +908,10 @@ void Server::Impl::handle_request(const wire::Received<wire::PlanRequestMsg>& sa
   // The memory budget: an inline grid is held until the job goes, and the search may grow a
   // workspace up to the engine's bound for this grid.
   const bool inline_grid = std::holds_alternative<wire::OccupancyGridMsg>(msg.grid);
-  const MemoryLedger::Need need{inline_grid ? checked->grid->padded_size() : 0,
-                                core::Engine::workspace_bound(checked->grid->cell_count())};
+  const MemoryLedger::Need need{
+      inline_grid ? checked->grid->padded_size() : 0,
+      core::Engine::workspace_bound(static_cast<std::size_t>(checked->grid->width()),
+                                    static_cast<std::size_t>(checked->grid->height()))};
   std::unique_ptr<MemoryLedger::Charge> charge;
   switch (memory_.reserve(need, maps_.bytes(), charge)) {
     case MemoryLedger::Verdict::fits:
@@ -937,7 +944,7 @@ void Server::Impl::handle_request(const wire::Received<wire::PlanRequestMsg>& sa
   auto job = std::make_shared<Job>();
   job->key = key;
   job->memory = std::move(charge);
-  job->transit_us = transit_us(sample.source_time_ns);
+  job->transit_us = intake_transit_us_;
   job->grid = std::move(checked->grid);
   job->query = std::move(checked->query);
   job->received = now;
@@ -1143,8 +1150,17 @@ std::optional<wire::Guid> Server::Impl::sender_of(const Reader& reader, std::uin
 }
 
 bool Server::Impl::authorised(std::optional<wire::Guid> sender, const wire::Guid& client_id,
-                              std::uint64_t request_id, std::string_view what) {
+                              std::uint64_t request_id, std::string_view what,
+                              const Validation* problem) {
   if (sender && participant_of(*sender) == participant_of(client_id)) return true;
+  if (sender && problem != nullptr && !problem->ok()) {
+    // Garbage whose client id is garbage too: what is wrong with it is the first thing to say,
+    // and it is said to the writer that sent it, never to the id it happens to carry.
+    wire::PlanReplyMsg reply = wire::to_reply(*sender, request_id, *problem);
+    counters_.rejected.fetch_add(1);
+    send(reply);
+    return false;
+  }
   counters_.forbidden.fetch_add(1);
   changed();
   std::string why;
@@ -1182,6 +1198,7 @@ bool Server::Impl::authorised(std::optional<wire::Guid> sender, const wire::Guid
 void Server::Impl::reject(const JobKey& key, const Validation& problem,
                           std::string_view algorithm) {
   wire::PlanReplyMsg reply = wire::to_reply(key.client_id, key.request_id, problem);
+  reply.transit_us = intake_transit_us_;
   counters_.rejected.fetch_add(1);
   spdlog::debug("request {}:{} {} -> {}: {}", short_id(key.client_id), key.request_id, algorithm,
                 wire::to_string(problem.code), problem.message);

@@ -1,5 +1,5 @@
 # The server's tests. The DDS ones run on real Cyclone DDS over loopback (CYCLONEDDS_URI is set by
-# rstar_add_test); each test uses its own domain id (140..179) and a partition unique to its
+# rstar_add_test); each test uses its own domain id (140..187) and a partition unique to its
 # process.
 rstar_add_test(server_units_test test_units.cpp
   LIBS rstar_server_internal GTest::gmock Threads::Threads)
@@ -44,6 +44,10 @@ add_executable(trust_attacker attacker.cpp ../wire/tsan_suppressions.cpp)
 target_link_libraries(trust_attacker PRIVATE rstar_build_flags rstar_wire_internal)
 rstar_add_test(server_trust_test test_trust.cpp ../wire/tsan_suppressions.cpp
   LIBS rstar::server rstar::client rstar::wire Threads::Threads)
-add_dependencies(server_trust_test trust_attacker)
+add_dependencies(server_trust_test trust_attacker rstar-server)
 target_compile_definitions(server_trust_test PRIVATE RSTAR_ATTACKER="$<TARGET_FILE:trust_attacker>"
-  RSTAR_PKI_SCRIPT="${PROJECT_SOURCE_DIR}/docker/security/make-dev-pki.sh")
+  RSTAR_PKI_SCRIPT="${PROJECT_SOURCE_DIR}/docker/security/make-dev-pki.sh"
+  RSTAR_SERVER_BINARY="$<TARGET_FILE:rstar-server>")
+if(RSTAR_SANITIZE)
+  target_compile_definitions(server_trust_test PRIVATE RSTAR_SANITIZED)
+endif()

@@ -63,7 +63,8 @@ struct Hostile {
   StatusCode expected;
 };
 
-std::vector<Hostile> hostile_kinds() {
+/// `victim`: another participant's client id, which forged requests name.
+std::vector<Hostile> hostile_kinds(const wire::Guid& victim) {
   const core::Grid grid = test::small_grid();
   const wire::OccupancyGridMsg occupancy = wire::to_occupancy(grid);
   core::Query q;
@@ -120,6 +121,16 @@ std::vector<Hostile> hostile_kinds() {
   }
   // A map nobody published.
   add(wire::to_request(q, wire::MapRefMsg{"no-such-map", 0}, 0), StatusCode::unknown_map);
+  {  // another participant's client id (answered to the sender, never to the victim)
+    wire::PlanRequestMsg m = wire::to_request(q, occupancy, 0);
+    m.client_id = victim;
+    add(m, StatusCode::forbidden);
+  }
+  {  // a client id nobody has
+    wire::PlanRequestMsg m = wire::to_request(q, occupancy, 0);
+    m.client_id.fill(0xAB);
+    add(m, StatusCode::forbidden);
+  }
   return kinds;
 }
 
@@ -134,7 +145,7 @@ TEST(Flood, EveryHostileRequestIsRefusedWhileAWellBehavedClientIsServedAndMemory
   TestClient polite(kDomain, partition);
   ASSERT_TRUE(polite.connect());
 
-  const std::vector<Hostile> kinds = hostile_kinds();
+  const std::vector<Hostile> kinds = hostile_kinds(polite.id());
   const std::size_t total = flood_size();
 
   // The flood's replies, tallied by request id as they arrive.
