@@ -4,7 +4,7 @@
 // loop of N requests in flight). Grids are generated, published and run a batch at a time, in
 // plan order (the next batch prepared while the current one plans), and withdrawn once their
 // runs are done, so the servers never hold more than kRemoteMapsHeld of the experiment's maps
-// (a server holds at most 64).
+// (a server holds at most 16 of one client's by default, --max-maps-per-client).
 //
 // What the wire cannot carry: the local runner's per-run deadline becomes the request's planning
 // timeout, which a server counts from the request's arrival (its queue wait included) and cuts to
@@ -25,7 +25,7 @@ namespace rstar::cli {
 
 /// Grids published at once: two batches of half as many, the next one published (and confirmed
 /// held) while the current one plans, and each withdrawn when its runs are done.
-inline constexpr std::size_t kRemoteMapsHeld = 32;
+inline constexpr std::size_t kRemoteMapsHeld = 16;
 
 /// The service stopped planning the experiment's runs: a server went away or stopped answering
 /// (exit_code kExitUnavailable), or answered without planning (kExitRejected, or kExitInternal

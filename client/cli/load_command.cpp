@@ -29,7 +29,8 @@ constexpr double kDefaultDurationS = 10;
 constexpr auto kLiveRefresh = std::chrono::milliseconds(250);
 constexpr auto kLinePeriod = std::chrono::seconds(1);
 /// The map topic holds at most 64 maps (wire::qos::map()).
-constexpr std::size_t kMaxPublishedMaps = 64;
+/// A server holds 16 maps per client by default (rstar-server --max-maps-per-client).
+constexpr std::size_t kMaxPublishedMaps = 16;
 
 enum class Progress : std::uint8_t { none, live, lines };
 
@@ -395,8 +396,9 @@ int run_load_command(const LoadCommand& command, Context& context, std::stop_tok
   }
 
   if (command.map_ref && workload.grids.size() > kMaxPublishedMaps) {
-    throw InputError("--map-ref publishes every grid, and the servers hold at most " +
-                     std::to_string(kMaxPublishedMaps) + " maps: use --testbed-count " +
+    throw InputError("--map-ref publishes every grid, and a server holds at most " +
+                     std::to_string(kMaxPublishedMaps) +
+                     " maps of one client by default: use --testbed-count " +
                      std::to_string(kMaxPublishedMaps) + " or fewer, or inline grids");
   }
 

@@ -155,8 +155,8 @@ TEST(ExperimentRemote, QuickGivesTheLocalRecordsInEveryFieldButTimesCpuAndServer
 }
 
 TEST(ExperimentRemote, MoreGridsThanAServerHoldsGoThroughInBatches) {
-  // 70 grids (a server holds at most 64 maps): published 16 at a time and withdrawn when done,
-  // with the same records as locally.
+  // 70 grids (a server holds at most 16 maps of one client by default): published 8 at a time and
+  // withdrawn when done, with the same records as locally.
   const std::string partition = partition_of_test();
   auto server = start_server(partition, "exp-remote-many-" + std::to_string(getpid()));
   ASSERT_TRUE(server.started());

@@ -523,10 +523,10 @@ TEST_F(LoadDds, TheCommandLineIsCheckedBeforeAnythingIsSent) {
   const CliRun nothing = run({"load", "-n", "3"});
   EXPECT_EQ(nothing.code, kExitUsage);
   EXPECT_NE(nothing.err.find("no workload"), std::string::npos) << nothing.err;
-  const CliRun too_many = run({"load", "--testbed", "rect", "--testbed-count", "65",
+  const CliRun too_many = run({"load", "--testbed", "rect", "--testbed-count", "17",
                                "--testbed-size", "16", "--map-ref", "--server-wait-ms", "0"});
   EXPECT_EQ(too_many.code, kExitUsage);
-  EXPECT_NE(too_many.err.find("at most 64 maps"), std::string::npos) << too_many.err;
+  EXPECT_NE(too_many.err.find("at most 16 maps of one client"), std::string::npos) << too_many.err;
   const CliRun expansions = run({"load", "--testbed", "rect", "--max-expansions", "5"});
   EXPECT_EQ(expansions.code, kExitUsage);
   EXPECT_NE(expansions.err.find("--max-expansions is not carried"), std::string::npos);

@@ -196,7 +196,8 @@ void print_statuses(const std::map<int, int>& by_status) {
 
 int impersonate_or_cancel(const Args& a, dds_entity_t participant) {
   std::uint8_t victim[16];
-  if (!find_victim(participant, a.partition, victim)) fail("no other participant's request writer found");
+  if (!find_victim(participant, a.partition, victim))
+    fail("no other participant's request writer found");
   std::cout << "victim=" << hex(victim, 16) << std::endl;
 
   const dds_entity_t pub = in_partition(participant, a.partition, true);

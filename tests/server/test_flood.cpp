@@ -492,7 +492,9 @@ TEST(Flood, PastItsLimitOfHeldRepliesTheServerShedsCountsAndRecovers) {
 TEST(Flood, MapsFromSeveralClientsBeyondTheMapLimitDoNotStopTheServer) {
   constexpr std::uint32_t kMapDomain = kDomain + 2;
   const std::string partition = test::unique_partition();
-  ChildProcess server = start_server(kMapDomain, partition);
+  // Each client may hold 40 (past the default quota of 16), so that together they reach the
+  // server's 64.
+  ChildProcess server = start_server(kMapDomain, partition, {"--max-maps-per-client", "40"});
   ASSERT_GT(server.pid(), 0) << server.error();
   TestClient a(kMapDomain, partition), b(kMapDomain, partition);
   ASSERT_TRUE(a.connect());

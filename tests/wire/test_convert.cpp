@@ -225,11 +225,11 @@ TEST(HostileC, UnterminatedStringsStopAtTheirArray) {
 
 TEST(HostileC, ReplyWithUnknownStatusOrMissingPath) {
   rstar_PlanReply c{};
-  plant(c.status, 13);
+  plant(c.status, 14);
   PlanReplyMsg out;
   Validation v = from_c(c, out);
   EXPECT_EQ(v.code, StatusCode::malformed);
-  EXPECT_THAT(v.message, HasSubstr("status 13"));
+  EXPECT_THAT(v.message, HasSubstr("status 14"));
   EXPECT_EQ(out.status, StatusCode::internal);
 
   plant(c.status, rstar_STATUS_OK);
@@ -608,11 +608,13 @@ TEST(Messages, StatusCodesMapOneToOneToCore) {
     EXPECT_EQ(to_core(to_wire(s)), s);
     EXPECT_EQ(to_string(to_wire(s)), core::to_string(s));
   }
-  for (const StatusCode c :
-       {StatusCode::busy, StatusCode::shutting_down, StatusCode::unknown_map,
-        StatusCode::grid_too_large, StatusCode::malformed, StatusCode::internal}) {
+  for (const StatusCode c : {StatusCode::busy, StatusCode::shutting_down, StatusCode::unknown_map,
+                             StatusCode::grid_too_large, StatusCode::malformed,
+                             StatusCode::internal, StatusCode::forbidden}) {
     EXPECT_FALSE(to_core(c).has_value()) << to_string(c);
   }
+  EXPECT_FALSE(is_retryable(StatusCode::forbidden));
+  EXPECT_EQ(to_string(StatusCode::forbidden), "forbidden");
   EXPECT_TRUE(is_retryable(StatusCode::busy));
   EXPECT_TRUE(is_retryable(StatusCode::shutting_down));
   EXPECT_FALSE(is_retryable(StatusCode::malformed));

@@ -154,25 +154,35 @@ TEST(TruncatedSamples, EveryCutOfAMapAndAReplyIsTaken) {
 
 TEST(TruncatedSamples, AStatusFromAServerThatPredatesShedReadsItsCountersAsZero) {
   const ServerStatusMsg full{
-      "srv-9",   "host.example",       77, "0.1.0", 2, 1,  64, 1, 500, 3, 120, 900, 16'777'216,
-      1'048'576, "rstar.server.srv-9", 4,  6,       7, 11, 13};
+      "srv-9",   "host.example",       77, "0.1.0", 2, 1,  64, 1,  500, 3,  120, 900, 16'777'216,
+      1'048'576, "rstar.server.srv-9", 4,  6,       7, 11, 13, 17, 19,  23, 29};
   rstar_ServerStatus c{};
   to_c(full, c);
-  int older = 0;
+  int before_shed = 0, before_trust = 0;
   const int accepted = take_every_cut<ServerStatusMsg, rstar_ServerStatus>(
       kDomain, kServerStatusTopic, qos::server_status(), c,
       [&](std::uint32_t body, std::uint32_t full_body, const ServerStatusMsg& got) {
-        // shed and reply_failures are the last two members, 8 bytes each: a server of the
-        // version before them sends everything up to abandoned.
-        if (body != full_body - 16) return;
-        ++older;
+        // The last six members are 8 bytes each: shed and reply_failures, then forbidden,
+        // maps_refused, memory_in_use and memory_budget. A server of the version before shed
+        // sends everything up to abandoned; one before the trust counters, up to reply_failures.
         ServerStatusMsg expected = full;
-        expected.shed = 0;
-        expected.reply_failures = 0;
-        EXPECT_EQ(got, expected);
+        expected.forbidden = 0;
+        expected.maps_refused = 0;
+        expected.memory_in_use = 0;
+        expected.memory_budget = 0;
+        if (body == full_body - 32) {
+          ++before_trust;
+          EXPECT_EQ(got, expected);
+        } else if (body == full_body - 48) {
+          ++before_shed;
+          expected.shed = 0;
+          expected.reply_failures = 0;
+          EXPECT_EQ(got, expected);
+        }
       });
   EXPECT_GE(accepted, 3);
-  EXPECT_EQ(older, 1) << "the cut a server without shed sends was not taken";
+  EXPECT_EQ(before_shed, 1) << "the cut a server without shed sends was not taken";
+  EXPECT_EQ(before_trust, 1) << "the cut a server without the trust counters sends was not taken";
 }
 
 }  // namespace
