@@ -10,6 +10,7 @@
 //   rstar_bounds_bench [--runs N] [--side S] [--timeout-ms T] [--only SUBSTRING]
 
 #include <malloc.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -38,6 +39,7 @@ struct Case {
 
 struct Sample {
   double wall_ms = 0;
+  double cpu_ms = 0;  ///< user + system time of the plan (the machine may be shared)
   std::uint64_t expansions = 0;
   std::uint64_t local_expansions = 0;
   Status status = Status::no_path;
@@ -48,6 +50,13 @@ struct Sample {
   long long workspace = -1;
   long long bound = -1;
 };
+
+double cpu_now_ms() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) * 1e3 +
+         static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec) / 1e3;
+}
 
 long status_kb(const char* key) {
   FILE* f = std::fopen("/proc/self/status", "r");
@@ -110,11 +119,13 @@ Sample run_child(const Case& c, int side, int timeout_ms) {
   Engine engine;
   Sample s;
   s.rss_before_kb = status_kb("VmRSS:");
+  const double cpu0 = cpu_now_ms();
   const auto t0 = std::chrono::steady_clock::now();
   const PlanResult r =
       engine.plan(grid, q, Budget::with_timeout(std::chrono::milliseconds(timeout_ms)));
   s.wall_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  s.cpu_ms = cpu_now_ms() - cpu0;
   s.status = r.status;
   s.expansions = r.telemetry.expansions;
   s.local_expansions = r.telemetry.local_expansions;
@@ -207,9 +218,10 @@ int main(int argc, char** argv) {
       "(medians; a forked process per run)\n\n",
       side, side, side / 2, timeout_ms, runs);
   std::printf(
-      "| case | status | wall ms | expansions (top + local) | RSS before MB | peak RSS MB | "
+      "| case | status | wall ms | CPU ms | expansions (top + local) | RSS before MB | peak RSS MB "
+      "| "
       "RSS after MB | after trim MB | workspace MB | bound MB |\n"
-      "|---|---|---|---|---|---|---|---|---|---|\n");
+      "|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const Case& c : cases) {
     if (!only.empty() && std::none_of(only.begin(), only.end(), [&](const std::string& o) {
           return c.name.find(o) != std::string::npos;
@@ -231,8 +243,8 @@ int main(int argc, char** argv) {
     long hwm = 0;
     for (const Sample& s : samples)
       hwm = std::max(hwm, s.hwm_kb);
-    std::printf("| %s | %s | %.0f | %llu + %llu | %s | %s | %s | %s | %s | %s |\n", c.name.c_str(),
-                std::string(to_string(m.status)).c_str(), m.wall_ms,
+    std::printf("| %s | %s | %.0f | %.0f | %llu + %llu | %s | %s | %s | %s | %s | %s |\n",
+                c.name.c_str(), std::string(to_string(m.status)).c_str(), m.wall_ms, m.cpu_ms,
                 static_cast<unsigned long long>(m.expansions),
                 static_cast<unsigned long long>(m.local_expansions), mb(m.rss_before_kb).c_str(),
                 mb(hwm).c_str(), mb(m.rss_after_kb).c_str(), mb(m.rss_trimmed_kb).c_str(),
