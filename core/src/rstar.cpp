@@ -234,7 +234,7 @@ class RStarPlanner final : public Planner {
         }
         if (s.cell == goal_cell_) {
           result.status = Status::ok;
-          extract(id, start, result);
+          extract(id, start, result, meter);
           t.cells = states_.size();
           return result;
         }
@@ -458,10 +458,13 @@ class RStarPlanner final : public Planner {
     const SearchNode* nodes = local_.nodes();
     const std::uint32_t closed = local_.closed_stamp();
     const std::size_t n = grid_->padded_size();
+    // A pass over every cell: checked in steps, and left unlearnt (it only saves work) when the
+    // budget runs out on the way.
+    constexpr std::size_t kStep = std::size_t{1} << 16;
     for (std::size_t i = 0; i < n; ++i) {
       if (nodes[i].stamp == closed) reach_[i] = query_stamp_;
+      if ((i & (kStep - 1)) == kStep - 1 && !meter.tick(kStep / 16)) return;
     }
-    meter.tick(n / 16);
     component_known_ = true;
   }
 
@@ -523,7 +526,7 @@ class RStarPlanner final : public Planner {
     }
   }
 
-  void extract(std::uint32_t goal, std::uint32_t start, PlanResult& result) {
+  void extract(std::uint32_t goal, std::uint32_t start, PlanResult& result, BudgetMeter& meter) {
     chain_.clear();
     for (std::uint32_t s = goal; s != start; s = edges_[states_[s].bp].from)
       chain_.push_back(states_[s].bp);
@@ -535,6 +538,8 @@ class RStarPlanner final : public Planner {
       for (std::uint32_t i = e.path_begin; i < e.path_begin + e.path_size; ++i)
         path.push_back(grid_->cell_of_raw(paths_[i]));
       cost += e.clow;
+      // Past the deadline the path is still finished: it is at most Γ's cap, a few milliseconds.
+      meter.tick(e.path_size / 16);
     }
     result.telemetry.cost = costs_.to_units(cost);
     result.telemetry.length = path_length(result.path);

@@ -93,9 +93,9 @@ bool trim_all(E& e) {
   }
 }
 template <class E>
-long long bound_of(std::size_t cells) {
-  if constexpr (requires { E::workspace_bound(cells); }) {
-    return static_cast<long long>(E::workspace_bound(cells));
+long long bound_of(std::size_t width, std::size_t height) {
+  if constexpr (requires { E::workspace_bound(width, height); }) {
+    return static_cast<long long>(E::workspace_bound(width, height));
   } else {
     return -1;
   }
@@ -132,7 +132,7 @@ Sample run_child(const Case& c, int side, int timeout_ms) {
   s.hwm_kb = status_kb("VmHWM:");
   s.rss_after_kb = status_kb("VmRSS:");
   s.workspace = workspace_of(engine);
-  s.bound = bound_of<Engine>(grid.cell_count());
+  s.bound = bound_of<Engine>(static_cast<std::size_t>(side), static_cast<std::size_t>(side));
   if (trim_all(engine)) {
     malloc_trim(0);
     s.rss_trimmed_kb = status_kb("VmRSS:");

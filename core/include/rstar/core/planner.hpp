@@ -76,7 +76,7 @@ struct Telemetry {
   std::uint64_t avoid_labels = 0;
   std::uint64_t local_expansions = 0;
   std::uint64_t local_peak_cells = 0;
-  std::int64_t time_us = 0;  ///< planning time, steady clock (excludes workspace growth)
+  std::int64_t time_us = 0;  ///< planning time, steady clock
   double cost = 0;           ///< path cost in user-facing cost units
   double length = 0;         ///< straight moves + sqrt(2) · diagonal moves
   // The parameters actually used.
@@ -108,8 +108,9 @@ class Planner {
  public:
   virtual ~Planner() = default;
   /// Grows the workspace for grids of this size; cheap when it is already large enough. Engine
-  /// calls it before plan(), so that the planning time of a first query excludes the one-time
-  /// cost of touching fresh memory (tens of milliseconds for a 512² grid on a cold worker).
+  /// calls it before plan(). Growing costs at most the zeroing of one malloc mmap threshold
+  /// (32 MiB in the server): larger blocks are fresh pages, zeroed by the kernel as the search
+  /// first touches them, which plan() pays for within its budget.
   virtual void prepare(const Grid& grid) = 0;
   /// The query has been validated (see Engine).
   virtual PlanResult plan(const Grid& grid, const Query& query, const Budget& budget) = 0;
@@ -127,10 +128,10 @@ class GridSearchSpace;
 /// search's per-cell nodes and open lists are shared by all of them). Validates every query,
 /// then dispatches once to the chosen algorithm.
 ///
-/// Bounded work: every query stops within a few microseconds of its deadline (every loop that can
-/// run long is charged to the budget; growing the workspace is O(1), fresh pages are zeroed on
-/// first touch as the search reaches them), and the workspace never holds more than
-/// workspace_bound(cells).
+/// Bounded work: every query stops within a few milliseconds of its deadline (every loop that can
+/// run long is charged to the budget; growing the workspace zeroes nothing up front, fresh pages
+/// are zeroed on first touch as the search reaches them), and the workspace never holds more than
+/// workspace_bound(width, height).
 class Engine {
  public:
   Engine();
