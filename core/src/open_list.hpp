@@ -147,34 +147,19 @@ class BucketQueue {
   std::size_t size() const { return spilled_ ? heap_.size() : size_; }
   bool spilled() const { return spilled_; }
 
-  void push(Cost key, Cost g, std::uint32_t node) {
-    if (spilled_) return heap_.push(key, g, node);
-    if (size_ == 0) {
-      lo_ = hi_ = key;
-    } else if (key < lo_ || key > hi_) {
-      if (key < lo_) trim_hi();
-      const Cost lo = std::min(lo_, key);
-      const Cost hi = std::max(hi_, key);
-      const auto span = static_cast<std::uint64_t>(hi - lo) + 1;
-      if (span > mask_ + 1) {
-        if (span > kMaxRingBuckets) {
-          spill();
-          return heap_.push(key, g, node);
-        }
-        grow(span);
-      }
-      lo_ = lo;
-      hi_ = hi;
+  // The hot path stays small enough to inline into the search; widening the span, spilling and
+  // growing the pool are out of line.
+  [[gnu::always_inline]] void push(Cost key, Cost g, std::uint32_t node) {
+    if (size_ == 0 || key < lo_ || key > hi_ || spilled_) [[unlikely]] {
+      if (!widen(key, g, node)) return;
     }
     std::uint32_t& head = heads_[static_cast<std::size_t>(key) & mask_];
     std::uint32_t slot = free_;
-    if (slot != kNil) {
+    if (slot != kNil) [[likely]] {
       free_ = pool_[slot].next;
       pool_[slot] = {node, head};
     } else {
-      grow_for_one(pool_, limit_);
-      slot = static_cast<std::uint32_t>(pool_.size());
-      pool_.push_back({node, head});
+      slot = new_slot(node, head);
     }
     head = slot;
     ++size_;
@@ -191,8 +176,9 @@ class BucketQueue {
     return k;
   }
 
-  std::uint32_t pop() {
-    if (spilled_) return heap_.pop();
+  [[gnu::always_inline]] std::uint32_t pop() {
+    if (spilled_) [[unlikely]]
+      return heap_.pop();
     std::uint32_t& head = heads_[static_cast<std::size_t>(min_key()) & mask_];
     const std::uint32_t slot = head;
     const std::uint32_t node = pool_[slot].node;
@@ -266,6 +252,40 @@ class BucketQueue {
     std::uint32_t node;
     std::uint32_t next;
   };
+
+  /// Makes the ring cover key; false when the entry went into the heap instead.
+  [[gnu::noinline]] bool widen(Cost key, Cost g, std::uint32_t node) {
+    if (spilled_) {
+      heap_.push(key, g, node);
+      return false;
+    }
+    if (size_ == 0) {
+      lo_ = hi_ = key;
+      return true;
+    }
+    if (key < lo_) trim_hi();
+    const Cost lo = std::min(lo_, key);
+    const Cost hi = std::max(hi_, key);
+    const auto span = static_cast<std::uint64_t>(hi - lo) + 1;
+    if (span > mask_ + 1) {
+      if (span > kMaxRingBuckets) {
+        spill();
+        heap_.push(key, g, node);
+        return false;
+      }
+      grow(span);
+    }
+    lo_ = lo;
+    hi_ = hi;
+    return true;
+  }
+
+  [[gnu::noinline]] std::uint32_t new_slot(std::uint32_t node, std::uint32_t next) {
+    grow_for_one(pool_, limit_);
+    const auto slot = static_cast<std::uint32_t>(pool_.size());
+    pool_.push_back({node, next});
+    return slot;
+  }
 
   /// hi_ only grows on push; before widening the span, drop the empty buckets at its top.
   void trim_hi() {
