@@ -37,6 +37,10 @@
 //   from start to goal (same w; cost ≤ w · optimal), and says so in the result's message. On the
 //   seed's testbed it never triggers; it bounds the tail on maps where dist(s,g) badly
 //   underestimates the path.
+//
+// Both variants cap Γ's memory (states, edges, local paths, OPEN) at kGraphBytes: past it R*
+// finishes with the same weighted A* and says "memory cap" in the message. No accepted K, Δ or m
+// can then make a query hold more than Engine::workspace_bound.
 
 #include <algorithm>
 #include <chrono>
