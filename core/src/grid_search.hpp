@@ -3,6 +3,8 @@
 // A template over the open list and the diagonal rule, over flat arrays, with no virtual call,
 // hash lookup or allocation per node (generation stamps replace clearing between searches).
 
+#include <sys/mman.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdint>
@@ -90,10 +92,12 @@ class BudgetMeter {
   const char* why_ = "";
 };
 
-/// A fixed-size array of trivially copyable values that starts all zero. It is allocated with
-/// calloc, so a large one is fresh pages that the kernel zeroes on first touch: growing it costs
-/// nothing up front, and a search pays (page by page, within its budget) only for the cells it
-/// visits. Growing or zeroing discards the contents.
+/// A fixed-size array of trivially copyable values that starts all zero. A large one is an
+/// anonymous mapping of its own: fresh pages that the kernel zeroes on first touch, so growing
+/// it costs nothing up front whatever malloc's thresholds (a calloc from malloc's heap would
+/// zero it all at once), a search pays (page by page, within its budget) only for the cells it
+/// visits, and release() hands the memory straight back. Growing or zeroing discards the
+/// contents.
 template <class T>
 class ZeroedArray {
   static_assert(std::is_trivially_copyable_v<T>);
@@ -102,7 +106,7 @@ class ZeroedArray {
   ZeroedArray() = default;
   ZeroedArray(const ZeroedArray&) = delete;
   ZeroedArray& operator=(const ZeroedArray&) = delete;
-  ~ZeroedArray() { std::free(data_); }
+  ~ZeroedArray() { release(); }
 
   /// At least n elements; when it has to grow, all of them are zero.
   void ensure(std::size_t n) {
@@ -115,7 +119,13 @@ class ZeroedArray {
   /// Frees the memory; returns the bytes freed.
   std::size_t release() {
     const std::size_t freed = bytes();
-    std::free(data_);
+    if (data_ != nullptr) {
+      if (mapped_) {
+        munmap(data_, freed);
+      } else {
+        std::free(data_);
+      }
+    }
     data_ = nullptr;
     size_ = 0;
     return freed;
@@ -128,16 +138,26 @@ class ZeroedArray {
   const T& operator[](std::size_t i) const { return data_[i]; }
 
  private:
+  static constexpr std::size_t kMapBytes = std::size_t{1} << 20;
+
   void allocate(std::size_t n) {
-    std::free(data_);
-    data_ = nullptr;
-    size_ = 0;
-    data_ = static_cast<T*>(std::calloc(n, sizeof(T)));
-    if (data_ == nullptr) throw std::bad_alloc();
+    release();
+    const std::size_t bytes = n * sizeof(T);
+    mapped_ = bytes >= kMapBytes;
+    void* p = nullptr;
+    if (mapped_) {
+      p = mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+      if (p == MAP_FAILED) p = nullptr;
+    } else {
+      p = std::calloc(n, sizeof(T));
+    }
+    if (p == nullptr) throw std::bad_alloc();
+    data_ = static_cast<T*>(p);
     size_ = n;
   }
   T* data_ = nullptr;
   std::size_t size_ = 0;
+  bool mapped_ = false;
 };
 
 struct SearchNode {

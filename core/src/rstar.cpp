@@ -44,6 +44,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -168,8 +169,16 @@ class RStarPlanner final : public Planner {
     weight_ = params_.weight;
     spacing_ = paper_ ? 1 : std::max(1, params_.radius_cells / 4);
     if (circle_radius_ != params_.radius_cells) {
-      circle_ = midpoint_circle(params_.radius_cells);
-      circle_radius_ = params_.radius_cells;
+      // Every cell of a circle wider than the grid's diagonal lies outside the grid: skip
+      // drawing it (a radius of 32768 is 185 k cells to sort, before the first clock check).
+      const double diagonal = std::hypot(grid.width(), grid.height());
+      if (params_.radius_cells > diagonal + 2) {
+        circle_.clear();
+        circle_radius_ = -1;  // depends on this grid: not cached
+      } else {
+        circle_ = midpoint_circle(params_.radius_cells);
+        circle_radius_ = params_.radius_cells;
+      }
     }
     begin_query();
     start_xy_ = query.start;
@@ -484,9 +493,17 @@ class RStarPlanner final : public Planner {
     local_.begin(grid_->padded_size());
     SearchNode* mark = local_.nodes();
     const std::uint32_t mark_stamp = local_.open_stamp();
-    meter.tick(circle_.size() / 8 + static_cast<std::uint64_t>(params_.k));
+    // The circle is sorted by row: only its rows that fall inside the grid are visited, so a
+    // radius far beyond the grid costs no more than the grid's height.
+    const auto rows_from = std::lower_bound(circle_.begin(), circle_.end(), -c.y,
+                                            [](Cell off, std::int32_t y) { return off.y < y; });
+    const auto rows_to = std::lower_bound(rows_from, circle_.end(), grid_->height() - c.y,
+                                          [](Cell off, std::int32_t y) { return off.y < y; });
+    meter.tick(static_cast<std::uint64_t>(rows_to - rows_from) / 8 +
+               static_cast<std::uint64_t>(params_.k));
     candidates_.clear();
-    for (const Cell off : circle_) {
+    for (auto it = rows_from; it != rows_to; ++it) {
+      const Cell off = *it;
       Cell x{c.x + off.x, c.y + off.y};
       if (!grid_->in_bounds(x)) continue;
       x = {snap(x.x), snap(x.y)};

@@ -64,7 +64,7 @@ BoundRequest bind_rstar_params(const RStarParams& given, double weight, Cost dis
 }
 
 std::int32_t circle_cell_count(std::int32_t radius) {
-  return static_cast<std::int32_t>(detail::midpoint_circle(radius).size());
+  return static_cast<std::int32_t>(detail::midpoint_circle_size(radius));
 }
 
 }  // namespace rstar::core

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "../../core/src/circle.hpp"
 #include "../../core/src/open_list.hpp"
 #include "rstar/core/planner.hpp"
 #include "rstar/core/rng.hpp"
@@ -239,6 +240,15 @@ TEST(Bounds, BucketQueueSpillsIntoTheHeapAndStaysExact) {
   EXPECT_EQ(q.pop(), 2u);
   EXPECT_EQ(q.pop(), 1u);
   EXPECT_LE(q.bytes(), detail::BucketQueue::kMaxRingBuckets * 4 + (std::size_t{1} << 20) * 24);
+}
+
+// K's clamp counts the circle's cells without drawing it (a radius of 32768 is 185 k cells to
+// sort, before the search's first look at the clock).
+TEST(Bounds, CircleCellCountMatchesTheCircle) {
+  for (std::int32_t r = 0; r <= 400; ++r)
+    EXPECT_EQ(detail::midpoint_circle_size(r), detail::midpoint_circle(r).size()) << r;
+  for (const std::int32_t r : {1000, 4095, 32768})
+    EXPECT_EQ(detail::midpoint_circle_size(r), detail::midpoint_circle(r).size()) << r;
 }
 
 }  // namespace
