@@ -37,9 +37,14 @@
 //   from start to goal (same w; cost ≤ w · optimal), and says so in the result's message. On the
 //   seed's testbed it never triggers; it bounds the tail on maps where dist(s,g) badly
 //   underestimates the path.
+//
+// Both variants cap Γ's memory (states, edges, local paths, OPEN) at kGraphBytes: past it R*
+// finishes with the same weighted A* and says "memory cap" in the message. No accepted K, Δ or m
+// can then make a query hold more than Engine::workspace_bound.
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -164,8 +169,16 @@ class RStarPlanner final : public Planner {
     weight_ = params_.weight;
     spacing_ = paper_ ? 1 : std::max(1, params_.radius_cells / 4);
     if (circle_radius_ != params_.radius_cells) {
-      circle_ = midpoint_circle(params_.radius_cells);
-      circle_radius_ = params_.radius_cells;
+      // Every cell of a circle wider than the grid's diagonal lies outside the grid: skip
+      // drawing it (a radius of 32768 is 185 k cells to sort, before the first clock check).
+      const double diagonal = std::hypot(grid.width(), grid.height());
+      if (params_.radius_cells > diagonal + 2) {
+        circle_.clear();
+        circle_radius_ = -1;  // depends on this grid: not cached
+      } else {
+        circle_ = midpoint_circle(params_.radius_cells);
+        circle_radius_ = params_.radius_cells;
+      }
     }
     begin_query();
     start_xy_ = query.start;
@@ -234,7 +247,7 @@ class RStarPlanner final : public Planner {
         }
         if (s.cell == goal_cell_) {
           result.status = Status::ok;
-          extract(id, start, result);
+          extract(id, start, result, meter);
           t.cells = states_.size();
           return result;
         }
@@ -458,10 +471,13 @@ class RStarPlanner final : public Planner {
     const SearchNode* nodes = local_.nodes();
     const std::uint32_t closed = local_.closed_stamp();
     const std::size_t n = grid_->padded_size();
+    // A pass over every cell: checked in steps, and left unlearnt (it only saves work) when the
+    // budget runs out on the way.
+    constexpr std::size_t kStep = std::size_t{1} << 16;
     for (std::size_t i = 0; i < n; ++i) {
       if (nodes[i].stamp == closed) reach_[i] = query_stamp_;
+      if ((i & (kStep - 1)) == kStep - 1 && !meter.tick(kStep / 16)) return;
     }
-    meter.tick(n / 16);
     component_known_ = true;
   }
 
@@ -477,9 +493,17 @@ class RStarPlanner final : public Planner {
     local_.begin(grid_->padded_size());
     SearchNode* mark = local_.nodes();
     const std::uint32_t mark_stamp = local_.open_stamp();
-    meter.tick(circle_.size() / 8 + static_cast<std::uint64_t>(params_.k));
+    // The circle is sorted by row: only its rows that fall inside the grid are visited, so a
+    // radius far beyond the grid costs no more than the grid's height.
+    const auto rows_from = std::lower_bound(circle_.begin(), circle_.end(), -c.y,
+                                            [](Cell off, std::int32_t y) { return off.y < y; });
+    const auto rows_to = std::lower_bound(rows_from, circle_.end(), grid_->height() - c.y,
+                                          [](Cell off, std::int32_t y) { return off.y < y; });
+    meter.tick(static_cast<std::uint64_t>(rows_to - rows_from) / 8 +
+               static_cast<std::uint64_t>(params_.k));
     candidates_.clear();
-    for (const Cell off : circle_) {
+    for (auto it = rows_from; it != rows_to; ++it) {
+      const Cell off = *it;
       Cell x{c.x + off.x, c.y + off.y};
       if (!grid_->in_bounds(x)) continue;
       x = {snap(x.x), snap(x.y)};
@@ -523,7 +547,7 @@ class RStarPlanner final : public Planner {
     }
   }
 
-  void extract(std::uint32_t goal, std::uint32_t start, PlanResult& result) {
+  void extract(std::uint32_t goal, std::uint32_t start, PlanResult& result, BudgetMeter& meter) {
     chain_.clear();
     for (std::uint32_t s = goal; s != start; s = edges_[states_[s].bp].from)
       chain_.push_back(states_[s].bp);
@@ -535,6 +559,8 @@ class RStarPlanner final : public Planner {
       for (std::uint32_t i = e.path_begin; i < e.path_begin + e.path_size; ++i)
         path.push_back(grid_->cell_of_raw(paths_[i]));
       cost += e.clow;
+      // Past the deadline the path is still finished: it is at most Γ's cap, a few milliseconds.
+      meter.tick(e.path_size / 16);
     }
     result.telemetry.cost = costs_.to_units(cost);
     result.telemetry.length = path_length(result.path);
