@@ -347,6 +347,9 @@ TEST(Budget, RequestsPastTheMemoryBudgetAreBusyAndOneThatNeverFitsIsTooLarge) {
   EXPECT_NE(too_large.message.find("memory budget"), std::string::npos) << too_large.message;
   // Transit: this client's and the server's clocks are one host's.
   EXPECT_GT(too_large.transit.count(), 0);
+  std::printf("a 4096 x 4096 inline grid: %lld us in transit, refused in %lld us end to end\n",
+              static_cast<long long>(too_large.transit.count()),
+              static_cast<long long>(too_large.latency.count()));
 }
 
 // Bounded work per request, seen from outside (issue 14, item 2): the issue's exhausting request
