@@ -67,12 +67,4 @@ std::unique_ptr<Planner> make_astar_planner(GridSearchSpace& space) {
   return std::make_unique<AStarPlanner>(space);
 }
 
-std::vector<Cell> to_cells(const Grid& grid, const std::vector<std::uint32_t>& indices) {
-  std::vector<Cell> cells;
-  cells.reserve(indices.size());
-  for (std::uint32_t i : indices)
-    cells.push_back(grid.cell_of_raw(i));
-  return cells;
-}
-
 }  // namespace rstar::core::detail

@@ -14,7 +14,4 @@ std::unique_ptr<Planner> make_astar_planner(GridSearchSpace& space);
 /// R*, both variants; its local searches use `space`.
 std::unique_ptr<Planner> make_rstar_planner(GridSearchSpace& space);
 
-/// Converts padded indices to cells.
-std::vector<Cell> to_cells(const Grid& grid, const std::vector<std::uint32_t>& indices);
-
 }  // namespace rstar::core::detail
