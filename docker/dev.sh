@@ -4,7 +4,7 @@
 #   docker/dev.sh build   deps + a release build in build/release
 #   docker/dev.sh demo    build + the main job: rstar-server and rstar-client planning over DDS
 #   docker/dev.sh test    deps + release, ASan+UBSan and TSan builds, every test, the format check,
-#                         and every fuzz target for RSTAR_FUZZ_SECONDS (20) each
+#                         every fuzz target for RSTAR_FUZZ_SECONDS (20) each, and the image step
 #   docker/dev.sh fuzz    deps + the fuzz targets alone (clang, libFuzzer)
 #   docker/dev.sh image   deps + docker/Dockerfile built with buildah (base images from debootstrap,
 #                         cached), rstar-server run from it, planned against, and its HEALTHCHECK run
@@ -246,9 +246,18 @@ SLIM
   image_base_seconds=$((SECONDS - t0))
 }
 
+# On the way out, also after a failure: the server gets SIGTERM (buildah run, signalled itself,
+# would SIGKILL it), buildah run and its helpers what remains after 10 s; then the container goes.
 image_stop() {
+  local server i
   if [ -n "$image_pid" ]; then
-    kill -TERM "$image_pid" 2>/dev/null || true
+    if server=$(image_server_pid "$image_pid"); then kill -TERM "$server" 2>/dev/null || true; fi
+    for ((i = 0; i < 100; i++)); do
+      [ -n "$(ps -o pid= --ppid "$image_pid")" ] || break
+      sleep 0.1
+    done
+    # shellcheck disable=SC2046
+    kill -TERM $(image_descendants "$image_pid") "$image_pid" 2>/dev/null || true
     wait "$image_pid" 2>/dev/null || true
     image_pid=''
   fi
@@ -267,6 +276,14 @@ image_fail() {
 
 # The rstar-server process that `buildah run` (PID $1) started: chroot isolation shares the host's
 # PID namespace, so it is one of its descendants.
+image_descendants() {
+  local c
+  for c in $(ps -o pid= --ppid "$1"); do
+    echo "$c"
+    image_descendants "$c"
+  done
+}
+
 image_server_pid() {
   local c
   for c in $(ps -o pid= --ppid "$1"); do
@@ -281,7 +298,7 @@ image_server_pid() {
 
 image() {
   local client=$root/build/release/client/rstar-client domain=${RSTAR_IMAGE_DOMAIN:-190}
-  local t0 build_seconds size health server rc
+  local t0 build_seconds size
   image_tools
   # The host's client: what a release build (dev.sh build, test) made, brought up to date.
   if [ ! -f "$root/build/release/build.ninja" ]; then
@@ -292,14 +309,22 @@ image() {
   image_base
   echo "== buildah build -f docker/Dockerfile -t $image_name (chroot isolation, vfs storage, docker format)"
   t0=$SECONDS
-  image_buildah build --isolation chroot --format docker --pull=never \
+  image_buildah build --isolation chroot --format docker --pull=never --force-rm \
     --ignorefile "$root/docker/Dockerfile.dockerignore" -f "$root/docker/Dockerfile" \
     -t "$image_name" "$root" || image_fail "buildah could not build docker/Dockerfile"
   build_seconds=$((SECONDS - t0))
   # The previous build's image, untagged by this one, and intermediate images.
   image_buildah rmi --prune >/dev/null 2>&1 || true
   size=$(image_buildah images --format '{{.Size}}' "$image_name")
+  image_check "$client" "$domain"
+  echo "dev.sh: image $image_name: $size, built in $build_seconds s" \
+    "(base images: $image_base_seconds s); its server planned for the host's client and passed its HEALTHCHECK"
+}
 
+# image_check CLIENT DOMAIN: rstar-server from the built image, a plan from the host's CLIENT, the
+# image's HEALTHCHECK in the container, SIGTERM.
+image_check() {
+  local client=$1 domain=$2 health server rc
   # The HEALTHCHECK as the image carries it (buildah keeps it only in the docker format).
   mapfile -t health < <(image_buildah inspect --type image \
     --format '{{range .Docker.Config.Healthcheck.Test}}{{println .}}{{end}}' "$image_name")
@@ -320,7 +345,7 @@ image() {
   echo "== rstar-server from $image_name (buildah run, host network, DDS domain $domain)"
   "${run[@]}" rstar-server --domain "$domain" --log-level info &
   image_pid=$!
-  export CYCLONEDDS_URI=file://$root/idl/cyclonedds-loopback.xml
+  local -x CYCLONEDDS_URI=file://$root/idl/cyclonedds-loopback.xml
   "$client" status --domain "$domain" --wait-ms 30000 ||
     image_fail "the host's rstar-client found no server from the image on domain $domain"
   echo "== the host's rstar-client plans against it (R*, a generated 501x501 rectangle grid)"
@@ -339,8 +364,6 @@ image() {
   [ "$rc" -eq 0 ] || image_fail "rstar-server in the container exited $rc on SIGTERM"
   image_stop
   trap - EXIT
-  echo "dev.sh: image $image_name: $size, built in $build_seconds s" \
-    "(base images: $image_base_seconds s); server, plan and HEALTHCHECK passed"
 }
 
 test_all() {
@@ -366,6 +389,7 @@ test_all() {
     -DRSTAR_SANITIZE=thread -DRSTAR_BUILD_BENCHMARKS=OFF -DRSTAR_NATIVE=OFF
   RSTAR_SCEN_STRIDE=7 RSTAR_FLOOD_REQUESTS=20000 TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 run_tests build/tsan
   fuzz
+  image
 }
 
 case "${1:-}" in
