@@ -309,7 +309,7 @@ image() {
   image_base
   echo "== buildah build -f docker/Dockerfile -t $image_name (chroot isolation, vfs storage, docker format)"
   t0=$SECONDS
-  image_buildah build --isolation chroot --format docker --pull=never --force-rm \
+  image_buildah build --isolation chroot --format docker --pull=never \
     --ignorefile "$root/docker/Dockerfile.dockerignore" -f "$root/docker/Dockerfile" \
     -t "$image_name" "$root" || image_fail "buildah could not build docker/Dockerfile"
   build_seconds=$((SECONDS - t0))
