@@ -251,13 +251,15 @@ SLIM
 image_stop() {
   local server i
   if [ -n "$image_pid" ]; then
-    if server=$(image_server_pid "$image_pid"); then kill -TERM "$server" 2>/dev/null || true; fi
+    if server=$(image_server_pid "$image_pid"); then
+      as_root kill -TERM "$server" 2>/dev/null || true
+    fi
     for ((i = 0; i < 100; i++)); do
       [ -n "$(ps -o pid= --ppid "$image_pid")" ] || break
       sleep 0.1
     done
     # shellcheck disable=SC2046
-    kill -TERM $(image_descendants "$image_pid") "$image_pid" 2>/dev/null || true
+    as_root kill -TERM $(image_descendants "$image_pid") "$image_pid" 2>/dev/null || true
     wait "$image_pid" 2>/dev/null || true
     image_pid=''
   fi
@@ -357,7 +359,7 @@ image_check() {
   "${run[@]}" "${health[@]}" || image_fail "the HEALTHCHECK (${health[*]}) failed against the server"
   echo "== SIGTERM: the server answers what it holds and exits"
   server=$(image_server_pid "$image_pid") || image_fail "no rstar-server process under buildah run"
-  kill -TERM "$server"
+  as_root kill -TERM "$server"
   rc=0
   wait "$image_pid" || rc=$?
   image_pid=''
