@@ -29,7 +29,7 @@ using test::server_options;
 using test::start_server;
 using test::unique_partition;
 
-constexpr std::uint32_t kDomain = 180;  // test_client uses 180..199
+constexpr std::uint32_t kDomain = 60;  // test_client uses 60..74 (180..189 are test_trust's)
 constexpr auto kWait = std::chrono::duration_cast<std::chrono::milliseconds>(kPatience);
 
 core::TestbedTask testbed(std::int32_t size, std::uint64_t seed) {
@@ -187,10 +187,10 @@ TEST(Client, AServerStartedAfterTheMapWasPublishedPlansOnIt) {
 
 // The map topic holds 64 instances (wire::qos::map()). A withdrawn map must give its place back in
 // the client's writer and the server's reader, or a client that publishes maps in turn (the
-// experiment's --remote) could never publish its 65th. Domain 227 (the experiment's remote tests'),
-// a partition of its own.
+// experiment's --remote) could never publish its 65th. Domain 74 (the experiment's remote tests use
+// 227), a partition of its own.
 TEST(Client, WithdrawnMapsGiveTheirPlaceBackSoAClientCanPublishMoreThan64InTurn) {
-  constexpr std::uint32_t kMapsDomain = 227;
+  constexpr std::uint32_t kMapsDomain = 74;
   const std::string partition = unique_partition();
   const auto server = start_server(server_options(kMapsDomain, partition));
   Client client(client_options(kMapsDomain, partition));

@@ -40,6 +40,7 @@ using client::test::unique_partition;
 using nlohmann::json;
 
 constexpr std::uint32_t kFirstDomain = 220;  // the load tests use 220..226
+constexpr std::uint32_t kMoreDomain = 208;   // and 208..212
 
 using test::CliRun;
 using test::run;
@@ -118,6 +119,7 @@ const Shape kShapes[] = {
 
 TEST_P(LoadRun, EveryRequestAnsweredAndTheRecordsAgreeWithTheSummary) {
   const Shape& shape = kShapes[GetParam()];
+  // dds-domains: 220-223 (kShapes, one domain each)
   const std::uint32_t domain = kFirstDomain + static_cast<std::uint32_t>(GetParam());
   const std::string partition = unique_partition();
   const auto server = start_server(server_options(domain, partition, 2));
@@ -240,7 +242,7 @@ INSTANTIATE_TEST_SUITE_P(Shapes, LoadRun, ::testing::Range(0, 4),
 TEST_F(LoadDds, AnOpenLoopHeldBackCountsLatencyFromTheSchedule) {
   // Arrivals at 100,000/s with one request in flight at most: the sends fall ever further behind
   // the schedule, and the latency must count that wait (no coordinated omission).
-  const std::uint32_t domain = kFirstDomain + 2;
+  const std::uint32_t domain = kMoreDomain;
   const std::string partition = unique_partition();
   const auto server = start_server(server_options(domain, partition, 2));
   const CliRun load = run(load_args(
@@ -320,7 +322,7 @@ TEST_F(LoadDds, AScenarioFileWorkloadWithPlannerOptions) {
   }
   core::write_movingai_scen(problems, map + ".scen");
 
-  const std::uint32_t domain = kFirstDomain + 4;
+  const std::uint32_t domain = kMoreDomain + 1;
   const std::string partition = unique_partition();
   const auto server = start_server(server_options(domain, partition, 2));
   const CliRun load = run({"load",        "--domain", std::to_string(domain),
@@ -404,7 +406,7 @@ TEST_F(LoadDds, WithRetryRefusedAMapThatHasNotArrivedYetIsWaitedFor) {
   // A request by reference to a map the server does not hold yet (with several servers: the one
   // chosen is not the one that confirmed the map) is answered unknown_map; with retry_refused the
   // engine sends it again until the map has arrived. The map is published 300 ms into the run.
-  const std::uint32_t domain = 227;
+  const std::uint32_t domain = kMoreDomain + 3;
   const std::string partition = unique_partition();
   const auto server = start_server(server_options(domain, partition, 1));
   client::Client service(client::test::client_options(domain, partition));
@@ -438,7 +440,7 @@ TEST_F(LoadDds, WithRetryRefusedABusyServerStillPlansEveryRequestOnce) {
   // busy at once. With retry_refused the engine sends them again until they are planned, so the
   // observer sees a planning outcome for every problem, exactly once. Domain 227 (the
   // experiment's remote tests'), a partition of its own.
-  const std::uint32_t domain = 227;
+  const std::uint32_t domain = kMoreDomain + 4;
   const std::string partition = unique_partition();
   server::ServerOptions so = server_options(domain, partition, 1);
   so.queue_capacity = 1;
@@ -506,7 +508,7 @@ TEST_F(LoadDds, RequestsWithoutAReplyAreLostLoudly) {
 
 TEST_F(LoadDds, NoServerIsExitCodeThree) {
   const CliRun load =
-      run(load_args(kFirstDomain + 6, unique_partition(), {"-n", "5", "--server-wait-ms", "200"}));
+      run(load_args(kMoreDomain + 2, unique_partition(), {"-n", "5", "--server-wait-ms", "200"}));
   EXPECT_EQ(load.code, kExitUnavailable);
   EXPECT_NE(load.err.find("no rstar server found within 200 ms"), std::string::npos) << load.err;
 }

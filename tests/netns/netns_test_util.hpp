@@ -16,6 +16,7 @@ namespace rstar::netns::test {
 using namespace std::chrono_literals;
 
 /// Inside the namespaces nothing else runs, so every test there uses the same domain.
+// dds-domains-netns: 7 (every netns test: the namespaces are the test process's own)
 inline constexpr const char* kDomain = "7";
 /// Waits that only end this way when a test fails.
 inline constexpr auto kPatience = std::chrono::milliseconds(120s);

@@ -1,8 +1,8 @@
 // Scale-out over DDS with real rstar-server processes on loopback: each request planned once
 // across two or three servers, the common partition with one server, duplicates, kill -9 of a
 // server during a load run (failover, every request accounted for, a restarted server rejoins),
-// a killed client leaving nothing behind, and wait_for_maps waiting for every server. Domains 228
-// and 176..179 (232, also assigned, is unusable with the loopback configuration: its ports pass
+// a killed client leaving nothing behind, and wait_for_maps waiting for every server. Domains 228,
+// 213 and 176..179 (232, also assigned, is unusable with the loopback configuration: its ports pass
 // 65535 from participant index 63).
 
 #include <gtest/gtest.h>
@@ -227,9 +227,9 @@ TEST(Scale, WithOneServerAClientThatChoosesNoneStillPlans) {
 TEST(Scale, WaitForMapsReturnsOnlyOnceEveryServerHoldsThePublishedMaps) {
   const std::string partition = unique_partition();
   const std::string a = server_id("maps-a"), b = server_id("maps-b");
-  const auto server_a = start_server(228, partition, a);
-  const auto server_b = start_server(228, partition, b);
-  Client client(options_for(228, partition));
+  const auto server_a = start_server(213, partition, a);
+  const auto server_b = start_server(213, partition, b);
+  Client client(options_for(213, partition));
   ASSERT_TRUE(client.wait_for_server(kWait));
   ASSERT_EQ(await_servers(client, 2).size(), 2u);
   ASSERT_TRUE(each_serves(client, {a, b}));

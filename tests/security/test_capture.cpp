@@ -5,6 +5,8 @@
 // check can fail); with the governance of make-dev-pki.sh (payloads and submessages encrypted) it
 // must not be. Needs root (CAP_SYS_ADMIN for the namespace, CAP_NET_RAW for the socket): CI runs
 // as root; elsewhere, with CI unset, the tests skip with a message.
+//
+// dds-domains-netns: 230, 231 (the namespace is this test's own: nothing else is on its loopback)
 
 #include <arpa/inet.h>
 #include <gtest/gtest.h>

@@ -1,7 +1,7 @@
 // DDS Security end to end: an in-process rstar::server secured with the server identity of a
 // development PKI made at test time by docker/security/make-dev-pki.sh, and the rstar-client
-// binary as the participants that try to use it. Domain 230 (Cyclone's governance documents
-// accept domains 0..230 only), a partition unique to each test.
+// binary as the participants that try to use it. Domains 90..96, one per test (the governance
+// documents accept domains 0..230 only), a partition unique to each test.
 //
 // Each participant identity is a process of its own: the server's here, each client's in its
 // rstar-client, so every exchange goes through discovery, the authentication handshake and
@@ -25,7 +25,9 @@
 namespace rstar::test {
 namespace {
 
-constexpr std::uint32_t kDomain = 230;
+/// The first of this suite's domains (90..96, one per test, each test setting domain_ first): the
+/// governance documents of make-dev-pki.sh accept domains 0..230.
+constexpr std::uint32_t kDomain = 90;
 /// How long a client that should find no server waits for one.
 constexpr const char* kShortServerWaitMs = "3000";
 /// How long a client that should find the server may wait for it.
@@ -55,7 +57,7 @@ class Secure : public ::testing::Test {
   /// An in-process server on this test's partition, secured with `security` (none if empty).
   std::unique_ptr<server::Server> start_server(const fs::path& security) {
     server::ServerOptions o;
-    o.domain = kDomain;
+    o.domain = domain_;
     o.partitions = {partition_};
     o.workers = 1;
     o.server_id = "secure-" + std::to_string(::getpid());
@@ -71,7 +73,7 @@ class Secure : public ::testing::Test {
                                      "--start",           "0,0",  "--goal", "31,5",
                                      "--format",          "json"};
     if (std::find(extra.begin(), extra.end(), "--local") == extra.end()) {
-      argv.insert(argv.end(), {"--domain", std::to_string(kDomain), "--partition", partition_});
+      argv.insert(argv.end(), {"--domain", std::to_string(domain_), "--partition", partition_});
     }
     // A client that should find the server may need long for the handshake under a sanitizer.
     if (std::find(extra.begin(), extra.end(), "--server-wait-ms") == extra.end()) {
@@ -87,9 +89,12 @@ class Secure : public ::testing::Test {
   fs::path pki_ = dir_.path() / "pki";
   fs::path map_;
   std::string partition_ = unique_partition();
+  /// This test's own domain: each test sets it first.
+  std::uint32_t domain_{kDomain};
 };
 
 TEST_F(Secure, AnAuthorisedClientPlansOverASecureServerAsItWouldLocally) {
+  domain_ = kDomain + 0;
   const auto server = start_server(identity("server"));
   const Ran secure = plan({"--security", identity("client").string()});
   ASSERT_EQ(secure.exit_code, 0) << secure.err;
@@ -106,7 +111,7 @@ TEST_F(Secure, AnAuthorisedClientPlansOverASecureServerAsItWouldLocally) {
   EXPECT_EQ(server->counters().ok, 1u);
 
   // status, too, sees the server through the secure domain.
-  const Ran status = run({RSTAR_CLIENT_BINARY, "status", "--domain", std::to_string(kDomain),
+  const Ran status = run({RSTAR_CLIENT_BINARY, "status", "--domain", std::to_string(domain_),
                           "--partition", partition_, "--security", identity("client").string(),
                           "--format", "json", "--wait-ms", kLongServerWaitMs},
                          scratch());
@@ -117,7 +122,7 @@ TEST_F(Secure, AnAuthorisedClientPlansOverASecureServerAsItWouldLocally) {
   const Ran load = run({RSTAR_CLIENT_BINARY,
                         "load",
                         "--domain",
-                        std::to_string(kDomain),
+                        std::to_string(domain_),
                         "--partition",
                         partition_,
                         "--security",
@@ -141,6 +146,7 @@ TEST_F(Secure, AnAuthorisedClientPlansOverASecureServerAsItWouldLocally) {
 }
 
 TEST_F(Secure, ParticipantsWithoutATrustedIdentityNeitherMatchNorReachTheServer) {
+  domain_ = kDomain + 1;
   const fs::path other_pki = scratch() / "other-pki";
   ASSERT_TRUE(make_pki(other_pki, scratch()));
   const auto server = start_server(identity("server"));
@@ -164,6 +170,7 @@ TEST_F(Secure, ParticipantsWithoutATrustedIdentityNeitherMatchNorReachTheServer)
 }
 
 TEST_F(Secure, AClientNotPermittedToPublishRequestsCannotSendOne) {
+  domain_ = kDomain + 2;
   const auto server = start_server(identity("server"));
   const Ran reader = plan({"--security", identity("reader").string()});
   EXPECT_EQ(reader.exit_code, 2) << reader.err;
@@ -174,7 +181,8 @@ TEST_F(Secure, AClientNotPermittedToPublishRequestsCannotSendOne) {
 
 // The reader identity's permissions grant subscribing to replies and status, nothing else.
 TEST_F(Secure, PermissionsDecideWhichEndpointsAParticipantMayCreate) {
-  const auto participant = wire::make_participant(kDomain, {identity("reader"), {}});
+  domain_ = kDomain + 3;
+  const auto participant = wire::make_participant(domain_, {identity("reader"), {}});
   wire::EndpointOptions where;
   where.partitions = {partition_};
   EXPECT_NO_THROW(wire::StatusReader(participant, where));
@@ -195,19 +203,20 @@ TEST_F(Secure, PermissionsDecideWhichEndpointsAParticipantMayCreate) {
 }
 
 TEST_F(Secure, ATamperedPermissionsDocumentIsRefusedWithAClearMessage) {
+  domain_ = kDomain + 4;
   const fs::path tampered = scratch() / "tampered-client";
   fs::copy(identity("client"), tampered);
   tamper(tampered / wire::security_file::kPermissions);
 
   try {
-    (void)wire::make_participant(kDomain, {tampered, {}});
+    (void)wire::make_participant(domain_, {tampered, {}});
     ADD_FAILURE() << "a participant was created with a tampered permissions document";
   } catch (const wire::SecurityError& e) {
     EXPECT_NE(std::string(e.what()).find("refused the participant"), std::string::npos);
     EXPECT_NE(std::string(e.what()).find(tampered.string()), std::string::npos);
   }
   client::ClientOptions options;
-  options.domain = kDomain;
+  options.domain = domain_;
   options.security_dir = tampered;
   EXPECT_THROW(client::Client{options}, std::runtime_error);
 
@@ -221,7 +230,7 @@ TEST_F(Secure, ATamperedPermissionsDocumentIsRefusedWithAClearMessage) {
   const fs::path tampered_server = scratch() / "tampered-server";
   fs::copy(identity("server"), tampered_server);
   tamper(tampered_server / wire::security_file::kPermissions);
-  const Ran server = run({RSTAR_SERVER_BINARY, "--domain", std::to_string(kDomain), "--partition",
+  const Ran server = run({RSTAR_SERVER_BINARY, "--domain", std::to_string(domain_), "--partition",
                           partition_, "--security", tampered_server.string()},
                          scratch());
   EXPECT_EQ(server.exit_code, 1) << server.err;
@@ -231,25 +240,27 @@ TEST_F(Secure, ATamperedPermissionsDocumentIsRefusedWithAClearMessage) {
 }
 
 TEST_F(Secure, ATamperedGovernanceDocumentIsRefused) {
+  domain_ = kDomain + 5;
   const fs::path tampered = scratch() / "tampered-governance";
   fs::copy(identity("client"), tampered);
   tamper(tampered / wire::security_file::kGovernance);
-  EXPECT_THROW((void)wire::make_participant(kDomain, {tampered, {}}), wire::SecurityError);
+  EXPECT_THROW((void)wire::make_participant(domain_, {tampered, {}}), wire::SecurityError);
 }
 
 TEST_F(Secure, AMissingDocumentOrPluginIsNamed) {
+  domain_ = kDomain + 6;
   const fs::path incomplete = scratch() / "incomplete";
   fs::copy(identity("client"), incomplete);
   fs::remove(incomplete / wire::security_file::kPrivateKey);
   try {
-    (void)wire::make_participant(kDomain, {incomplete, {}});
+    (void)wire::make_participant(domain_, {incomplete, {}});
     ADD_FAILURE() << "no error for a missing key";
   } catch (const wire::SecurityError& e) {
     EXPECT_NE(std::string(e.what()).find((incomplete / "key.pem").string()), std::string::npos)
         << e.what();
   }
   try {
-    (void)wire::make_participant(kDomain, {identity("client"), scratch() / "no-plugins"});
+    (void)wire::make_participant(domain_, {identity("client"), scratch() / "no-plugins"});
     ADD_FAILURE() << "no error for a missing plugin folder";
   } catch (const wire::SecurityError& e) {
     EXPECT_NE(std::string(e.what()).find("libdds_security_auth.so"), std::string::npos) << e.what();
@@ -257,14 +268,14 @@ TEST_F(Secure, AMissingDocumentOrPluginIsNamed) {
   }
   // The binaries take both from the environment too.
   const Ran server = run({"/usr/bin/env", "RSTAR_SECURITY_DIR=" + incomplete.string(),
-                          RSTAR_SERVER_BINARY, "--domain", std::to_string(kDomain)},
+                          RSTAR_SERVER_BINARY, "--domain", std::to_string(domain_)},
                          scratch());
   EXPECT_EQ(server.exit_code, 1) << server.err;
   EXPECT_NE(server.err.find("key.pem does not exist"), std::string::npos) << server.err;
   const fs::path no_plugins = scratch() / "no-plugins";
   const Ran client = run(
       {"/usr/bin/env", "RSTAR_SECURITY_PLUGINS=" + no_plugins.string(), RSTAR_CLIENT_BINARY,
-       "status", "--domain", std::to_string(kDomain), "--security", identity("client").string()},
+       "status", "--domain", std::to_string(domain_), "--security", identity("client").string()},
       scratch());
   EXPECT_EQ(client.exit_code, 2) << client.err;
   EXPECT_NE(client.err.find((no_plugins / "libdds_security_auth.so").string()), std::string::npos)

@@ -24,7 +24,7 @@ using namespace std::chrono_literals;
 using test::kPatience;
 using ::testing::HasSubstr;
 
-constexpr std::uint32_t kDomain = 100;  // test_dds uses 100..119
+constexpr std::uint32_t kDomain = 100;  // test_dds uses 100..114
 
 static_assert(!std::is_copy_constructible_v<dds::Entity>);
 static_assert(!std::is_copy_assignable_v<dds::Participant>);
@@ -122,8 +122,8 @@ TEST(DdsErrors, InvalidTopicNameThrowsWithCodeAndText) {
 }
 
 TEST(DdsErrors, MisusedEntitiesThrow) {
-  dds::Participant participant(kDomain + 3);
-  dds::Participant other(kDomain + 3);
+  dds::Participant participant(kDomain + 12);
+  dds::Participant other(kDomain + 12);
   dds::WaitSet waitset(participant);
   dds::GuardCondition foreign(other);
   // A waitset waits only on its own participant's entities.
@@ -240,7 +240,7 @@ TEST(DdsQos, EntitiesGetTheQosTheyWereGiven) {
 }
 
 TEST(DdsQos, PoliciesLeftUnsetComeFromTheTopic) {
-  dds::Participant participant(kDomain + 4);
+  dds::Participant participant(kDomain + 13);
   dds::Topic<rstar_Map> topic(participant, "rstar/test/qos_inherit",
                               dds::Qos().reliable(3s).transient_local());
   dds::Writer<rstar_Map> writer(participant, topic, dds::Qos().keep_last(5));
@@ -291,7 +291,7 @@ TEST(DdsWaitSet, TimesOutWithNothingTriggered) {
 }
 
 TEST(DdsWaitSet, WakesOnAGuardConditionFromAnotherThread) {
-  dds::Participant participant(kDomain + 5);
+  dds::Participant participant(kDomain + 14);
   dds::WaitSet waitset(participant);
   dds::GuardCondition guard(participant);
   dds::GuardCondition other(participant);

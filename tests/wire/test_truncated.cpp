@@ -29,7 +29,7 @@ namespace {
 
 using test::kPatience;
 
-constexpr std::uint32_t kDomain = 118;  // test_truncated uses 118..119
+constexpr std::uint32_t kDomain = 118;  // test_truncated uses 118..119 and 115
 
 /// The XCDR2 bytes a writer sends for the C sample: D_CDR2_LE header, DHEADER, members.
 template <dds::TopicType C>
@@ -153,6 +153,7 @@ TEST(TruncatedSamples, EveryCutOfAMapAndAReplyIsTaken) {
 }
 
 TEST(TruncatedSamples, AStatusFromAServerThatPredatesShedReadsItsCountersAsZero) {
+  constexpr std::uint32_t kStatusDomain = 115;
   const ServerStatusMsg full{
       "srv-9",   "host.example",       77, "0.1.0", 2, 1,  64, 1, 500, 3, 120, 900, 16'777'216,
       1'048'576, "rstar.server.srv-9", 4,  6,       7, 11, 13};
@@ -160,7 +161,7 @@ TEST(TruncatedSamples, AStatusFromAServerThatPredatesShedReadsItsCountersAsZero)
   to_c(full, c);
   int older = 0;
   const int accepted = take_every_cut<ServerStatusMsg, rstar_ServerStatus>(
-      kDomain, kServerStatusTopic, qos::server_status(), c,
+      kStatusDomain, kServerStatusTopic, qos::server_status(), c,
       [&](std::uint32_t body, std::uint32_t full_body, const ServerStatusMsg& got) {
         // shed and reply_failures are the last two members, 8 bytes each: a server of the
         // version before them sends everything up to abandoned.
