@@ -100,9 +100,14 @@ format_check() {
   echo "dev.sh: format check passed on ${#files[@]} files"
 }
 
+# run_tests DIR BUILD: ctest, then the count of tests run and skipped; with CI set, a skip that
+# tests/allowed_skips.txt does not allow in BUILD (release, asan, tsan) fails the run.
 run_tests() {
-  local dir=$1
-  (cd "$root/$dir" && ctest --output-on-failure -j "$jobs" --timeout 900)
+  local dir=$1 build=$2 rc=0
+  (cd "$root/$dir" && ctest --output-on-failure -j "$jobs" --timeout 900 \
+    --output-junit "$root/$dir/ctest-junit.xml") || rc=$?
+  bash "$root/tests/check_skips.sh" "$root/$dir/ctest-junit.xml" "$build" || rc=1
+  return "$rc"
 }
 
 # The fuzz step: every libFuzzer target of tests/fuzz, built with clang (ASan + UBSan,
@@ -147,19 +152,20 @@ test_all() {
   build_release
   # tests/netns makes hosts from network namespaces (iproute2, a bridge, veth and TAP devices):
   # it needs root, which CI has; with CI set, a machine that cannot make them fails those tests.
-  run_tests build/release
+  run_tests build/release release
   configure_build build/asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRSTAR_WERROR=ON \
     -DRSTAR_SANITIZE=address,undefined -DRSTAR_BUILD_BENCHMARKS=OFF -DRSTAR_NATIVE=OFF
   # The sanitizer builds check every 7th Moving AI scenario line and flood the server with 20,000
   # hostile requests instead of 100,000, to stay within CI's time.
   RSTAR_SCEN_STRIDE=7 RSTAR_FLOOD_REQUESTS=20000 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
-    run_tests build/asan
+    run_tests build/asan asan
   # ThreadSanitizer over every suite, the server's and the client library's above all. Cyclone is
   # not built with TSan; tests/wire/tsan_suppressions.cpp (linked into every test and binary of a
-  # TSan build) silences races between two of Cyclone's own accesses, not rstar's.
+  # TSan build) silences only races whose top frame is in Cyclone (race_top:), so a race in rstar's
+  # code, its listener callbacks on Cyclone's threads included, is reported.
   configure_build build/tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRSTAR_WERROR=ON \
     -DRSTAR_SANITIZE=thread -DRSTAR_BUILD_BENCHMARKS=OFF -DRSTAR_NATIVE=OFF
-  RSTAR_SCEN_STRIDE=7 RSTAR_FLOOD_REQUESTS=20000 TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 run_tests build/tsan
+  RSTAR_SCEN_STRIDE=7 RSTAR_FLOOD_REQUESTS=20000 TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 run_tests build/tsan tsan
   fuzz
 }
 
