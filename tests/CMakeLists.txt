@@ -5,9 +5,17 @@ include(GoogleTest)
 # the folder is absent (CI always has it).
 set(RSTAR_MAPS_DIR "${PROJECT_SOURCE_DIR}/../shared/maps" CACHE PATH "Benchmark maps folder")
 
-# rstar_add_test(NAME SOURCES... [LIBS libs...])
+# rstar_add_test(NAME SOURCES... [HEAVY] [LIBS libs...])
+# HEAVY: the tests load the machine (floods, many server processes, network namespaces): each runs
+# alone (RUN_SERIAL), so that no test whose outcome waits on DDS discovery or a worker's progress
+# runs beside it on CI's two cores. The same property goes on the heavy tests added with add_test.
+# Every test is labelled with its executable's name (ctest -L '^server_test$', tests/flake_rate.sh).
 function(rstar_add_test name)
-  cmake_parse_arguments(ARG "" "" "LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "HEAVY" "" "LIBS" ${ARGN})
+  set(serial "")
+  if(ARG_HEAVY)
+    set(serial RUN_SERIAL TRUE)
+  endif()
   add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
   # Under TSan every test carries the Cyclone suppressions (tests/wire/tsan_suppressions.cpp),
   # whether or not it lists them: any test may create a participant.
@@ -17,7 +25,7 @@ function(rstar_add_test name)
   target_link_libraries(${name} PRIVATE rstar_build_flags rstar_test_support GTest::gtest_main
     ${ARG_LIBS})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
-    PROPERTIES ENVIRONMENT "RSTAR_MAPS_DIR=${RSTAR_MAPS_DIR}"
+    PROPERTIES ${serial} LABELS ${name} ENVIRONMENT "RSTAR_MAPS_DIR=${RSTAR_MAPS_DIR}"
       ENVIRONMENT_MODIFICATION
         "CYCLONEDDS_URI=set:file://${PROJECT_SOURCE_DIR}/idl/cyclonedds-loopback.xml")
 endfunction()
@@ -27,7 +35,8 @@ add_library(rstar_test_process STATIC support/child_process.cpp)
 target_include_directories(rstar_test_process PUBLIC support)
 target_link_libraries(rstar_test_process PRIVATE rstar_build_flags)
 
-add_library(rstar_test_support STATIC support/test_support.cpp support/temp_dir.cpp)
+add_library(rstar_test_support STATIC support/test_support.cpp support/temp_dir.cpp
+  support/path_oracle.cpp)
 target_include_directories(rstar_test_support PUBLIC support)
 target_link_libraries(rstar_test_support PUBLIC rstar::core rstar_test_process GTest::gtest
   PRIVATE rstar_build_flags)

@@ -1,4 +1,5 @@
 rstar_add_test(rstar_core_tests
   test_grid.cpp
   test_search.cpp
-  test_rstar.cpp)
+  test_rstar.cpp
+  test_path_oracle.cpp)

@@ -53,6 +53,11 @@ TEST_P(RStarVariants, ValidPathWheneverOneExists) {
     }
     ASSERT_EQ(r.status, Status::ok) << "grid " << i << ": " << r.message;
     ASSERT_EQ(check_path(g, r.path, q.start, q.goal, q.diagonal), "") << "grid " << i;
+    // The independent oracle: the path is valid and costs no less than the optimum.
+    const auto v = test::judge_path(g, r.path, q.start, q.goal, q.costs, q.diagonal);
+    ASSERT_TRUE(v.ok()) << "grid " << i << ": " << v.error;
+    ASSERT_GE(v.cost, *opt) << "grid " << i;
+    ASSERT_DOUBLE_EQ(r.telemetry.cost, q.costs.to_units(v.cost)) << "grid " << i;
     ASSERT_GE(r.telemetry.cost + 1e-9, q.costs.to_units(*opt));
     // The reported cost is the cost of the reported path.
     std::int64_t straight = 0;
@@ -182,6 +187,10 @@ TEST_P(RStarVariants, AWallThatDefeatsTheHeuristic) {
   const auto r = engine.plan(g, rstar_query(start, goal, GetParam()));
   ASSERT_EQ(r.status, Status::ok) << r.message;
   EXPECT_EQ(check_path(g, r.path, start, goal, DiagonalRule::no_corner_cutting), "");
+  const auto v =
+      test::judge_path(g, r.path, start, goal, CostModel::paper(), DiagonalRule::no_corner_cutting);
+  EXPECT_TRUE(v.ok()) << v.error;
+  EXPECT_DOUBLE_EQ(r.telemetry.cost, static_cast<double>(v.cost));
   if (GetParam() == RStarVariant::tail_safe) {
     EXPECT_NE(r.message.find("work cap"), std::string::npos) << r.message;
     EXPECT_LE(r.telemetry.cost, 3.0 * opt.telemetry.cost);
@@ -223,6 +232,11 @@ TEST(RStarStatistics, LengthWithinBoundsOnTheTestbed) {
           ASSERT_EQ(
               check_path(task.grid, r.path, task.start, task.goal, DiagonalRule::no_corner_cutting),
               "");
+          const auto checked =
+              test::judge_path(task.grid, r.path, task.start, task.goal, CostModel::paper(),
+                               DiagonalRule::no_corner_cutting);
+          ASSERT_TRUE(checked.ok()) << checked.error;
+          ASSERT_DOUBLE_EQ(r.telemetry.cost, static_cast<double>(checked.cost));
           ratios.push_back(r.telemetry.cost / opt.telemetry.cost);
         }
       }

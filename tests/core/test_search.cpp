@@ -166,7 +166,12 @@ TEST(AStar, MatchesDijkstraOnTenThousandRandomGrids) {
           continue;
         }
         ASSERT_EQ(r.status, Status::ok) << "grid " << i;
-        ASSERT_DOUBLE_EQ(r.telemetry.cost, costs.to_units(*expected)) << "grid " << i;
+        // The returned path, judged and costed by the independent oracle, is a shortest one; the
+        // reported cost is that path's.
+        const auto v = test::judge_path(g, r.path, q.start, q.goal, costs, rule);
+        ASSERT_TRUE(v.ok()) << "grid " << i << ": " << v.error;
+        ASSERT_EQ(v.cost, *expected) << "grid " << i;
+        ASSERT_DOUBLE_EQ(r.telemetry.cost, costs.to_units(v.cost)) << "grid " << i;
         ASSERT_EQ(check_path(g, r.path, q.start, q.goal, rule), "") << "grid " << i;
         ++solved;
       }
@@ -192,6 +197,11 @@ TEST(WeightedAStar, WithinWeightTimesOptimal) {
         continue;
       }
       ASSERT_EQ(r.status, Status::ok);
+      const auto v = test::judge_path(g, r.path, q.start, q.goal, q.costs, q.diagonal);
+      ASSERT_TRUE(v.ok()) << "grid " << i << " w " << w << ": " << v.error;
+      ASSERT_GE(v.cost, *opt) << "grid " << i << " w " << w;
+      ASSERT_LE(static_cast<double>(v.cost), w * static_cast<double>(*opt)) << "grid " << i;
+      ASSERT_DOUBLE_EQ(r.telemetry.cost, q.costs.to_units(v.cost)) << "grid " << i << " w " << w;
       ASSERT_LE(r.telemetry.cost, w * static_cast<double>(*opt)) << "grid " << i << " w " << w;
       ASSERT_EQ(check_path(g, r.path, q.start, q.goal, q.diagonal), "");
       ASSERT_DOUBLE_EQ(r.telemetry.weight, w);
@@ -223,11 +233,49 @@ TEST_P(MovingAiScenarios, AStarReproducesEveryOptimalLength) {
     const auto r = engine.plan(grid, q);
     ASSERT_EQ(r.status, Status::ok) << GetParam() << " line " << i;
     ASSERT_NEAR(r.telemetry.length, p.optimal_length, 1e-4) << GetParam() << " line " << i;
+    const auto v = test::judge_path(grid, r.path, p.start, p.goal, q.costs, q.diagonal);
+    ASSERT_TRUE(v.ok()) << GetParam() << " line " << i << ": " << v.error;
+    ASSERT_NEAR(v.length, p.optimal_length, 1e-4) << GetParam() << " line " << i;
     ASSERT_EQ(check_path(grid, r.path, p.start, p.goal, q.diagonal), "")
         << GetParam() << " line " << i;
     ++checked;
   }
   EXPECT_EQ(checked, (problems.size() + stride - 1) / stride);
+}
+
+// Weighted A* and R* on every 50th line (every 350th with RSTAR_SCEN_STRIDE=7): each path is
+// judged by the independent oracle, and its length is no shorter than Moving AI's optimum (and,
+// for WA*, within its weight of it).
+TEST_P(MovingAiScenarios, EveryPlannerReturnsAValidPathNoShorterThanTheOptimum) {
+  const auto dir = test::maps_dir();
+  if (!dir) GTEST_SKIP() << "needs ../shared/maps (RSTAR_MAPS_DIR); not found";
+  const std::filesystem::path map = *dir / "movingai" / GetParam();
+  const Grid grid = read_movingai_map(map);
+  const auto problems = read_movingai_scen(map.string() + ".scen");
+  ASSERT_FALSE(problems.empty());
+  const char* stride_env = std::getenv("RSTAR_SCEN_STRIDE");
+  const std::size_t stride = 50 * (stride_env ? std::max(1, std::atoi(stride_env)) : 1);
+  Engine engine;
+  std::size_t checked = 0;
+  for (std::size_t i = 0; i < problems.size(); i += stride) {
+    const auto& p = problems[i];
+    for (const Algorithm a : {Algorithm::wastar, Algorithm::rstar}) {
+      Query q = query(p.start, p.goal, a);
+      q.costs = CostModel::octile();
+      q.weight = 2.0;
+      const auto r = engine.plan(grid, q);
+      ASSERT_EQ(r.status, Status::ok) << GetParam() << " line " << i << " " << to_string(a);
+      const auto v = test::judge_path(grid, r.path, p.start, p.goal, q.costs, q.diagonal);
+      ASSERT_TRUE(v.ok()) << GetParam() << " line " << i << " " << to_string(a) << ": " << v.error;
+      ASSERT_GE(v.length, p.optimal_length - 1e-4) << GetParam() << " line " << i;
+      if (a == Algorithm::wastar) {
+        ASSERT_LE(v.length, 2.0 * p.optimal_length + 1e-4) << GetParam() << " line " << i;
+      }
+      ASSERT_NEAR(r.telemetry.cost, q.costs.to_units(v.cost), 1e-9) << GetParam() << " line " << i;
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 0u);
 }
 
 INSTANTIATE_TEST_SUITE_P(AllMaps, MovingAiScenarios,

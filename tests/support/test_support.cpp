@@ -60,6 +60,25 @@ std::optional<core::Cost> dijkstra_cost(const core::Grid& grid, core::Cell start
   return std::nullopt;
 }
 
+oracle::PathVerdict judge_path(const core::Grid& grid, const std::vector<core::Cell>& path,
+                               core::Cell start, core::Cell goal, const core::CostModel& costs,
+                               core::DiagonalRule rule) {
+  oracle::PlainGrid plain{grid.width(), grid.height(), {}};
+  plain.blocked.resize(static_cast<std::size_t>(grid.width()) * grid.height());
+  for (int y = 0; y < grid.height(); ++y) {
+    for (int x = 0; x < grid.width(); ++x)
+      plain.blocked[static_cast<std::size_t>(y) * grid.width() + x] = !grid.is_free({x, y});
+  }
+  std::vector<oracle::PlainCell> cells;
+  cells.reserve(path.size());
+  for (const core::Cell c : path)
+    cells.emplace_back(c.x, c.y);
+  return oracle::judge_path(
+      plain, cells, {start.x, start.y}, {goal.x, goal.y}, costs.straight, costs.diagonal,
+      rule == core::DiagonalRule::no_corner_cutting ? oracle::Diagonals::both_sides_free
+                                                    : oracle::Diagonals::one_side_free);
+}
+
 core::Grid random_grid(core::Rng& rng, int width, int height, double density) {
   core::Grid g(width, height);
   for (int y = 0; y < height; ++y) {
