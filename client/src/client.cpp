@@ -375,6 +375,7 @@ struct Client::Impl {
       }
       msg = p.msg;
     }
+    rewritten.fetch_add(1, std::memory_order_relaxed);
     send(*writer, *msg);
     return true;
   }
@@ -683,6 +684,7 @@ struct Client::Impl {
   bool stopping = false;
   std::atomic<std::uint64_t> next_id{1};
   std::atomic<std::uint64_t> dropped{0};
+  std::atomic<std::uint64_t> rewritten{0};
 
   std::thread dispatcher;
 };
@@ -815,6 +817,10 @@ std::size_t Client::pending() const {
 
 std::uint64_t Client::dropped_replies() const {
   return impl_->dropped.load(std::memory_order_relaxed);
+}
+
+std::uint64_t Client::rewritten_requests() const {
+  return impl_->rewritten.load(std::memory_order_relaxed);
 }
 
 std::uint32_t Client::domain() const {

@@ -19,5 +19,6 @@ add_test(NAME rstar_consumer_builds_against_the_install
     -P ${PROJECT_SOURCE_DIR}/tests/consumer/check_consumer.cmake)
 set_tests_properties(rstar_consumer_builds_against_the_install PROPERTIES
   TIMEOUT 600
+  RUN_SERIAL TRUE
   ENVIRONMENT_MODIFICATION
     "CYCLONEDDS_URI=set:file://${PROJECT_SOURCE_DIR}/idl/cyclonedds-loopback.xml")

@@ -159,16 +159,27 @@ TEST_F(CliDds, StatusListsTheServer) {
   EXPECT_EQ(list[0]["reply_failures"], 0);
   EXPECT_EQ(list[0]["abandoned"], 0);
   EXPECT_EQ(list[0]["partition"], "rstar.server.cli-status-server");
+}
 
-  // --cached: at once, the last report (which now is the one above), as a table.
+// --cached: at once, the last report, as a table. The server's next report is 10 minutes away,
+// so a status without --cached waits all of its --wait-ms (2 minutes) for it: the bound tells the
+// two apart without asking a DDS round trip to be fast.
+TEST_F(CliDds, StatusCachedPrintsTheLastReportWithoutWaitingForTheNext) {
+  const std::string partition = unique_partition();
+  server::ServerOptions so = server_options(kDomain + 8, partition, 1);
+  so.server_id = "cli-cached-server";
+  so.status_period = std::chrono::minutes(10);
+  const auto server = start_server(so);
+  constexpr auto kWait = std::chrono::minutes(2);
   const auto t0 = std::chrono::steady_clock::now();
-  const CliRun text =
-      run(with({"status", "--cached", "--wait-ms", "20000"}, service(kDomain + 2, partition)));
+  const CliRun text = run(with(
+      {"status", "--cached", "--wait-ms", std::to_string(kWait / std::chrono::milliseconds(1))},
+      service(kDomain + 8, partition)));
   const auto took = std::chrono::steady_clock::now() - t0;
   ASSERT_EQ(text.code, kExitOk) << text.err;
   EXPECT_EQ(text.out.rfind("SERVER", 0), 0u) << text.out;
-  EXPECT_NE(text.out.find("cli-status-server"), std::string::npos) << text.out;
-  EXPECT_LT(took, so.status_period) << "--cached waited for the next report";
+  EXPECT_NE(text.out.find("cli-cached-server"), std::string::npos) << text.out;
+  EXPECT_LT(took, kWait) << "--cached waited for the next report";
 }
 
 TEST_F(CliDds, WithoutAServerPlanScenAndStatusExitUnavailable) {

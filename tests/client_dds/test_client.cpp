@@ -420,10 +420,12 @@ TEST(Client, WritesThatTimeOutOnTheOnlyServerAreTriedAgainRatherThanEndedBusy) {
 
   server->pause_intake(true);
   // The reader holds 32, the writer 32 more: the rest block, time out after 1 s, and are tried
-  // again; intake resumes after 2.5 s.
+  // again; intake resumes once the client has written one again (a fixed pause raced the 5 s
+  // patience on a loaded machine).
   constexpr int kRequests = 80;
   std::thread resume([&] {
-    std::this_thread::sleep_for(2500ms);
+    EXPECT_TRUE(eventually([&] { return client.rewritten_requests() > 0; }))
+        << "no write timed out while intake was paused";
     server->pause_intake(false);
   });
   std::vector<std::future<Result>> results;

@@ -6,5 +6,6 @@ add_test(NAME docker_image_recipe
     ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/image 229 "${RSTAR_SANITIZE}")
 set_tests_properties(docker_image_recipe PROPERTIES
   TIMEOUT 300
+  RUN_SERIAL TRUE
   ENVIRONMENT_MODIFICATION
     "CYCLONEDDS_URI=set:file://${PROJECT_SOURCE_DIR}/idl/cyclonedds-loopback.xml")

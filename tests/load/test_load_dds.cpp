@@ -40,7 +40,7 @@ using client::test::unique_partition;
 using nlohmann::json;
 
 constexpr std::uint32_t kFirstDomain = 220;  // the load tests use 220..226
-constexpr std::uint32_t kMoreDomain = 208;   // and 208..212
+constexpr std::uint32_t kMoreDomain = 194;   // and 194..198
 
 using test::CliRun;
 using test::run;
@@ -405,7 +405,8 @@ TEST_F(LoadDds, TheEngineAsALibraryWithAQueryPerProblem) {
 TEST_F(LoadDds, WithRetryRefusedAMapThatHasNotArrivedYetIsWaitedFor) {
   // A request by reference to a map the server does not hold yet (with several servers: the one
   // chosen is not the one that confirmed the map) is answered unknown_map; with retry_refused the
-  // engine sends it again until the map has arrived. The map is published 300 ms into the run.
+  // engine sends it again until the map has arrived. The map is published once the server has
+  // refused a request for it (its counters say so), so that there is a refusal to retry.
   const std::uint32_t domain = kMoreDomain + 3;
   const std::string partition = unique_partition();
   const auto server = start_server(server_options(domain, partition, 1));
@@ -423,7 +424,8 @@ TEST_F(LoadDds, WithRetryRefusedAMapThatHasNotArrivedYetIsWaitedFor) {
   options.retry_refused = true;
   std::size_t not_ok = 0;
   std::thread publisher([&] {
-    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    EXPECT_TRUE(server->wait_until([](const server::ServerCounters& c) { return c.rejected >= 1; },
+                                   std::chrono::seconds(60)));
     service.publish_map(map_id, 1, workload.grids.at(0).grid);
   });
   const LoadRunInfo info = run_load(service, workload, options, [&](const LoadSample& s) {

@@ -8,7 +8,7 @@ target_include_directories(rstar_netns PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rstar_netns PUBLIC Threads::Threads PRIVATE rstar_build_flags)
 
 function(rstar_add_netns_test name)
-  rstar_add_test(${name} ${ARGN} LIBS rstar_netns nlohmann_json::nlohmann_json)
+  rstar_add_test(${name} ${ARGN} HEAVY LIBS rstar_netns nlohmann_json::nlohmann_json)
   add_dependencies(${name} rstar-server rstar-client)
   target_compile_definitions(${name} PRIVATE
     RSTAR_SERVER_BINARY="$<TARGET_FILE:rstar-server>"

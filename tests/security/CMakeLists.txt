@@ -12,7 +12,7 @@ rstar_add_test(security_test test_security.cpp ../wire/tsan_suppressions.cpp
 add_dependencies(security_test rstar-server rstar-client)
 target_compile_definitions(security_test PRIVATE ${RSTAR_SECURITY_TEST_DEFS})
 
-rstar_add_test(security_capture_test test_capture.cpp
+rstar_add_test(security_capture_test test_capture.cpp HEAVY
   LIBS Threads::Threads)
 add_dependencies(security_capture_test rstar-server rstar-client)
 target_compile_definitions(security_capture_test PRIVATE ${RSTAR_SECURITY_TEST_DEFS})

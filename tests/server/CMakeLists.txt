@@ -13,7 +13,7 @@ target_compile_definitions(server_binary_test PRIVATE
 
 # 100,000 hostile requests against the binary while a well-behaved client plans (domain 170), and
 # a client that stops taking its replies (171).
-rstar_add_test(server_flood_test test_flood.cpp ../wire/tsan_suppressions.cpp
+rstar_add_test(server_flood_test test_flood.cpp ../wire/tsan_suppressions.cpp HEAVY
   LIBS rstar::server rstar::wire GTest::gmock Threads::Threads)
 add_dependencies(server_flood_test rstar-server)
 target_compile_definitions(server_flood_test PRIVATE
@@ -28,7 +28,7 @@ add_dependencies(server_flood_test flood_peer)
 target_compile_definitions(server_flood_test PRIVATE RSTAR_FLOOD_PEER="$<TARGET_FILE:flood_peer>")
 
 # Raw garbage CDR on the request topic at volume against the binary (domain 175).
-rstar_add_test(server_garbage_test test_garbage.cpp ../wire/tsan_suppressions.cpp
+rstar_add_test(server_garbage_test test_garbage.cpp ../wire/tsan_suppressions.cpp HEAVY
   LIBS rstar::server rstar_wire_internal GTest::gmock Threads::Threads)
 add_dependencies(server_garbage_test rstar-server)
 target_compile_definitions(server_garbage_test PRIVATE

@@ -203,7 +203,12 @@ TEST(Server, AReplyMadeAtIntakeWaitsForItsClientsReaderToBeMatched) {
   wire::PlanRequestMsg msg = wire::to_request(core::Query{}, wire::MapRefMsg{"no-such-map", 0}, 0);
   msg.request_id = 1;
   requests.write(msg);
-  std::this_thread::sleep_for(100ms);  // refused by now; the client's reply reader comes only now
+  // The reply reader comes only once the refusal is made (a fixed pause could end before the
+  // server took the request, and then nothing would have been parked): a reply written at once
+  // would have gone to no one.
+  ASSERT_TRUE(
+      server.wait_until([](const ServerCounters& c) { return c.rejected == 1; }, kPatience));
+  EXPECT_EQ(server.counters().replied, 0u) << "written before its client's reader existed";
   wire::ReplyReader replies(participant, test::for_client(where, requests.guid()));
   wire::dds::WaitSet waitset(participant);
   waitset.attach(replies.condition(), 1);

@@ -157,6 +157,9 @@ class Client {
   std::size_t pending() const;
   /// Replies dropped because no request was waiting for them (late, or a second server's).
   std::uint64_t dropped_replies() const;
+  /// Requests written again because a write timed out (to another server, or to the same one
+  /// within the write patience).
+  std::uint64_t rewritten_requests() const;
   /// The domain this client is on.
   std::uint32_t domain() const;
 
