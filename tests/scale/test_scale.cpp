@@ -423,8 +423,12 @@ TEST(Scale, AClientKilledMidRunLeavesNothingBehindOnTheServer) {
   })) << "the load client's work never queued up";
   load.kill();
   const auto killed_at = Clock::now();
-  // Within the lease and a margin: no queued work, no per-client state, the queue dropped.
-  const auto margin = 2s + 20s;
+  // The claim (README, Tests): forgotten about 2 s later, the lease (2 s) and the next status
+  // (50 ms) after the kill. It is judged against the lease plus 1.5 s for the lease check, the
+  // status and the observer's read; the wait goes on to 22 s so that a failure says how late.
+  const auto lease = 2s;
+  const auto bound = lease + 1500ms;
+  const auto margin = lease + 20s;
   std::optional<ServerInfo> last;
   const bool clean = [&] {
     while (Clock::now() - killed_at < margin) {
@@ -440,10 +444,11 @@ TEST(Scale, AClientKilledMidRunLeavesNothingBehindOnTheServer) {
   EXPECT_TRUE(clean) << "queue " << last->queue_depth << ", in flight " << last->in_flight
                      << ", clients " << last->clients;
   EXPECT_GT(last->abandoned, 0u) << "queued work was dropped, not planned for nobody";
-  std::cout
-      << "killed client forgotten after "
-      << std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - killed_at).count()
-      << " ms; " << last->abandoned << " queued requests dropped\n";
+  const auto took = std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - killed_at);
+  EXPECT_LE(took, bound) << "the killed client was forgotten " << took.count()
+                         << " ms after the kill, not within its 2 s lease and a status";
+  std::cout << "killed client forgotten after " << took.count() << " ms; " << last->abandoned
+            << " queued requests dropped\n";
 }
 
 }  // namespace

@@ -1,13 +1,14 @@
 // Garbage at volume on the request topic, against the rstar-server binary over real Cyclone DDS on
 // loopback (domain 175): a raw writer sends tens of thousands of samples that are not valid
 // PlanRequests (random bytes, samples whose headers claim more bytes than they hold, wrong
-// encapsulations, invalid enum values, huge sequence lengths) with dds_writecdr, while a polite
-// client plans one request at a time. The server must stay up, answer every polite request ok,
-// and still answer a valid request afterwards. Its RSS growth per garbage sample is printed per
-// kind; the total is held under a bound far below what a per-sample leak of the refused samples
-// would cost (README, Tests).
+// encapsulations, invalid enum values, huge sequence lengths, occupancy values out of range) with
+// dds_writecdr, while a polite client plans one request at a time. The server must stay up,
+// answer every polite request ok, answer every garbage sample that reaches it with a refusal
+// (MALFORMED for the occupancy values), and still answer a valid request afterwards. Its RSS growth
+// per garbage sample is printed per kind; the total is held under a bound far below what a
+// per-sample leak of the refused samples would cost (README, Tests).
 //
-// RSTAR_GARBAGE_SAMPLES sets the flood's size (default 24,000: 4,000 of each kind, after a
+// RSTAR_GARBAGE_SAMPLES sets the flood's size (default 28,000: 4,000 of each kind, after a
 // warm-up of 400 of each).
 //
 // Cyclone refuses to make a serdata from bytes that do not deserialise, so each garbage sample is
@@ -26,6 +27,8 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <map>
+#include <mutex>
 #include <random>
 #include <string>
 #include <thread>
@@ -53,7 +56,7 @@ constexpr std::uint32_t kDomain = 175;
 
 std::size_t garbage_size() {
   if (const char* v = std::getenv("RSTAR_GARBAGE_SAMPLES")) return std::stoul(v);
-  return 24'000;
+  return 28'000;
 }
 
 bool alive(ChildProcess& process) {
@@ -77,7 +80,12 @@ std::string serialise(const wire::PlanRequestMsg& msg) {
 }
 
 /// A valid request whose grid has `cells` occupancy values (and a 1-wide grid of that height).
-wire::PlanRequestMsg carrier_request(std::uint32_t cells) {
+/// The request id of the carriers whose encapsulation is changed and nothing else: read as XCDR1
+/// the same bytes may still be a valid request, which the server then plans (ok). Every other
+/// carrier has id 1.
+constexpr std::uint64_t kReEncapsulatedId = 7'777;
+
+wire::PlanRequestMsg carrier_request(std::uint32_t cells, std::uint64_t request_id = 1) {
   core::Query q;
   q.start = {0, 0};
   q.goal = {0, 0};
@@ -85,7 +93,7 @@ wire::PlanRequestMsg carrier_request(std::uint32_t cells) {
   grid.width = 1;
   grid.height = static_cast<std::int32_t>(std::max<std::uint32_t>(cells, 1));
   grid.data.assign(cells, 0);
-  return wire::to_request(q, grid, 1);
+  return wire::to_request(q, grid, request_id);
 }
 
 /// The first offset (≥ 8, past the headers) where two serialisations differ.
@@ -103,11 +111,13 @@ enum class Garbage {
   bad_enum,
   huge_length,
   large_random,  // random members in samples of 64-160 kB: sent in fragments
+  bad_cells,     // occupancy values outside -1..100: well-formed CDR that only rstar can refuse
   kinds
 };
-constexpr const char* kGarbageNames[] = {"random bytes",         "truncated",
-                                         "wrong encapsulation",  "invalid enum",
-                                         "huge sequence length", "large random (fragmented)"};
+constexpr const char* kGarbageNames[] = {"random bytes",          "truncated",
+                                         "wrong encapsulation",   "invalid enum",
+                                         "huge sequence length",  "large random (fragmented)",
+                                         "occupancy out of range"};
 
 /// Where the fields that garbage breaks sit in a carrier's bytes.
 struct Layout {
@@ -232,6 +242,37 @@ TEST(Garbage, RawGarbageOnTheRequestTopicLeavesTheServerServing) {
   TestClient polite(kDomain, partition);
   ASSERT_TRUE(polite.connect());
 
+  // Every reply in the partition that is not the polite client's answers a garbage sample (its
+  // client id is whatever the sample's bytes say): counted by status on a thread of its own, so
+  // the server's reply writer is never held back by a reader that does not take.
+  wire::ReplyReader all_replies(participant, test::in_partition(partition));
+  ASSERT_TRUE(all_replies.wait_for_writers(1, kPatience));
+  std::atomic<bool> replies_done{false};
+  std::atomic<std::uint64_t> garbage_answered{0};
+  std::mutex by_status_mutex;
+  std::map<StatusCode, std::uint64_t> garbage_by_status;
+  std::uint64_t planned_ok_not_re_encapsulated = 0;
+  std::thread reply_taker([&] {
+    dds::WaitSet waitset(participant);
+    waitset.attach(all_replies.condition(), 1);
+    std::vector<wire::Received<wire::PlanReplyMsg>> got;
+    while (!replies_done.load()) {
+      got.clear();
+      if (all_replies.take(got, 256) == 0) {
+        waitset.wait(50ms);
+        continue;
+      }
+      std::lock_guard lock(by_status_mutex);
+      for (const auto& r : got) {
+        if (r.msg.client_id == polite.id()) continue;
+        ++garbage_by_status[r.msg.status];
+        if (r.msg.status == StatusCode::ok && r.msg.request_id != kReEncapsulatedId)
+          ++planned_ok_not_re_encapsulated;
+        ++garbage_answered;
+      }
+    }
+  });
+
   const Layout layout = find_layout();
   ASSERT_NE(layout.algorithm, std::string::npos);
   ASSERT_NE(layout.kind, std::string::npos);
@@ -240,6 +281,13 @@ TEST(Garbage, RawGarbageOnTheRequestTopicLeavesTheServerServing) {
   std::vector<std::string> carriers;
   for (std::uint32_t cells = 0; cells < 2048; cells += 7)
     carriers.push_back(serialise(carrier_request(cells)));
+  std::vector<std::string> re_encapsulated;
+  for (std::uint32_t cells = 0; cells < 2048; cells += 7)
+    re_encapsulated.push_back(serialise(carrier_request(cells, kReEncapsulatedId)));
+  // The enum fields follow the grid, so their offsets (find_layout's, from a 16-cell carrier) hold
+  // only in carriers of that size: in a larger one put32 overwrote occupancy cells instead, and a
+  // smaller one was left whole, and either could be planned ok.
+  const std::vector<std::string> enum_carriers = {serialise(carrier_request(16))};
   std::vector<std::string> large_carriers;
   for (std::uint32_t cells = 64'000; cells < 160'000; cells += 9'999)
     large_carriers.push_back(serialise(carrier_request(cells)));
@@ -279,8 +327,13 @@ TEST(Garbage, RawGarbageOnTheRequestTopicLeavesTheServerServing) {
       if (pass == 1) rss_kind_start[k] = rss_kb(server.pid());
       const std::size_t count = pass == 0 ? per_kind / 10 : per_kind;
       for (std::size_t i = 0; i < count; ++i) {
-        const auto& pool =
-            static_cast<Garbage>(k) == Garbage::large_random ? large_carriers : carriers;
+        const auto& pool = static_cast<Garbage>(k) == Garbage::large_random ? large_carriers
+                           : static_cast<Garbage>(k) == Garbage::wrong_encapsulation
+                               ? re_encapsulated
+                           : static_cast<Garbage>(k) == Garbage::bad_enum ||
+                                   static_cast<Garbage>(k) == Garbage::bad_cells
+                               ? enum_carriers
+                               : carriers;
         const std::string& carrier = pool[random() % pool.size()];
         const bool ok = raw.send(carrier, [&](unsigned char* p, std::size_t n) {
           switch (static_cast<Garbage>(k)) {
@@ -314,6 +367,11 @@ TEST(Garbage, RawGarbageOnTheRequestTopicLeavesTheServerServing) {
             case Garbage::huge_length:
               put32(p, n, layout.length, 0x7FFFFFFFu - static_cast<std::uint32_t>(random() % 4096));
               break;
+            case Garbage::bad_cells:
+              // One of the 16 cells (they follow the sequence length) set to 101..127.
+              p[layout.length + 4 + random() % 16] =
+                  static_cast<unsigned char>(101 + random() % 27);
+              break;
             case Garbage::kinds:
               break;
           }
@@ -333,6 +391,38 @@ TEST(Garbage, RawGarbageOnTheRequestTopicLeavesTheServerServing) {
   const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   done = true;
   well_behaved.join();
+
+  // Garbage that reached the server is answered, each sample once (README: "the rest reach the
+  // server and are answered MALFORMED or the like"): the replies that are not the polite
+  // client's add up to what the server refused at intake plus what it planned beyond the polite
+  // client's requests (its status's counts), and none is ok or internal.
+  const std::uint64_t polite_sent = static_cast<std::uint64_t>(polite_ok + polite_bad);
+  std::uint64_t last_rejected = 0, last_served = 0, last_failures = 0, last_shed = 0;
+  const auto settled = polite.await_status([&](const wire::ServerStatusMsg& s) {
+    last_rejected = s.rejected;
+    last_served = s.served;
+    last_failures = s.reply_failures;
+    last_shed = s.shed;
+    return s.rejected > 0 && s.queue_depth == 0 && s.in_flight == 0 &&
+           s.rejected + s.served - polite_sent == garbage_answered.load();
+  });
+  replies_done = true;
+  reply_taker.join();
+  {
+    std::lock_guard lock(by_status_mutex);
+    for (const auto& [status, count] : garbage_by_status)
+      std::printf("garbage: answered %-16s %6llu\n", std::string(wire::to_string(status)).c_str(),
+                  static_cast<unsigned long long>(count));
+    EXPECT_TRUE(settled.has_value())
+        << "garbage replies taken: " << garbage_answered.load()
+        << "; the server's status: " << last_rejected << " rejected, " << last_served << " served ("
+        << polite_sent << " of them the polite client's), " << last_failures << " reply failures, "
+        << last_shed << " shed";
+    // Only a carrier whose encapsulation alone changed may still be a valid request.
+    EXPECT_EQ(planned_ok_not_re_encapsulated, 0u) << "a garbage sample was planned ok";
+    EXPECT_EQ(garbage_by_status.count(StatusCode::internal), 0u) << "the server failed on one";
+    EXPECT_GT(garbage_by_status[StatusCode::malformed], 0u) << "none was answered MALFORMED";
+  }
 
   ASSERT_TRUE(alive(server)) << "rstar-server died";
   EXPECT_EQ(not_made, 0u);
