@@ -17,3 +17,14 @@ target_compile_definitions(wire_endpoints_test PRIVATE
 
 # Not on DDS: the allocator set-up the server and client programs make for inline grids.
 rstar_add_test(wire_allocator_test test_allocator.cpp LIBS rstar::wire)
+
+# A TSan build only: a deliberate race in a listener callback must be reported (the suppressions
+# must not hide races in rstar's code on Cyclone's threads). Domain 117.
+if(RSTAR_SANITIZE MATCHES "thread")
+  add_executable(wire_tsan_canary tsan_canary.cpp tsan_suppressions.cpp)
+  target_link_libraries(wire_tsan_canary PRIVATE rstar_build_flags rstar::wire)
+  rstar_add_test(wire_tsan_canary_test test_tsan_canary.cpp tsan_suppressions.cpp)
+  add_dependencies(wire_tsan_canary_test wire_tsan_canary)
+  target_compile_definitions(wire_tsan_canary_test PRIVATE
+    RSTAR_TSAN_CANARY="$<TARGET_FILE:wire_tsan_canary>")
+endif()

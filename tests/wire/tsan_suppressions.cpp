@@ -11,6 +11,17 @@
 // thread's read of the same sample). The top frame is Cyclone's, so the access TSan blames is
 // Cyclone's; an access by rstar to memory Cyclone touched has an rstar top frame and is reported.
 
+// A race reported at an interceptor (free, memcpy, sendmsg, ...) has the interceptor, in libtsan,
+// as its top frame and its caller below it: race_top cannot see that the caller is Cyclone. So
+// interceptors called from a module not built with TSan do not record their memory accesses
+// (ignore_noninstrumented_modules, TSan's own option for such modules); they still record the
+// synchronisation they do (Cyclone's pthread mutexes), so rstar's accesses ordered by it are not
+// reported. (called_from_lib: would drop that synchronisation too and report races that are not.)
+extern "C" const char* __tsan_default_options();
+extern "C" const char* __tsan_default_options() {
+  return "ignore_noninstrumented_modules=1";
+}
+
 extern "C" const char* __tsan_default_suppressions();
 extern "C" const char* __tsan_default_suppressions() {
   // libddsc: its own accesses, synchronised by atomics TSan cannot see (above).
