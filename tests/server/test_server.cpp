@@ -323,12 +323,13 @@ TEST(Server, AShortTimeoutTimesOutWhilePlanning) {
   // arrival) and short of the search. Both depend on the build and the machine (release: a few ms
   // and about a second; ASan finished the search within 3 s; TSan converts for over 300 ms), so
   // budgets are tried in turn until one ends inside the search. Each miss says which side it fell
-  // on: "passed while queued" (too short) or a finished search (too long).
+  // on: "passed while queued" (too short) or a finished search (too long). TSan on a loaded
+  // machine (tests/flake_rate.sh) took over 2.4 s to convert, hence the longer budgets last.
   std::optional<wire::PlanReplyMsg> reply;
   std::uint32_t budget_ms = 0;
   std::uint64_t id = 2;
   std::string misses;
-  for (const std::uint32_t budget : {300u, 150u, 600u, 75u, 1200u, 40u, 2400u}) {
+  for (const std::uint32_t budget : {300u, 150u, 600u, 75u, 1200u, 40u, 2400u, 4800u, 9600u}) {
     wire::PlanRequestMsg request = test::slow_request(id);
     request.timeout_ms = budget;
     h.client.send(request);
