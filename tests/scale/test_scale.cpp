@@ -1,8 +1,8 @@
 // Scale-out over DDS with real rstar-server processes on loopback: each request planned once
 // across two or three servers, the common partition with one server, duplicates, kill -9 of a
 // server during a load run (failover, every request accounted for, a restarted server rejoins),
-// a killed client leaving nothing behind, and wait_for_maps waiting for every server. Domains 228
-// and 176..179 (232, also assigned, is unusable with the loopback configuration: its ports pass
+// a killed client leaving nothing behind, and wait_for_maps waiting for every server. Domains 228,
+// 213 and 176..179 (232, also assigned, is unusable with the loopback configuration: its ports pass
 // 65535 from participant index 63).
 
 #include <gtest/gtest.h>
@@ -227,9 +227,9 @@ TEST(Scale, WithOneServerAClientThatChoosesNoneStillPlans) {
 TEST(Scale, WaitForMapsReturnsOnlyOnceEveryServerHoldsThePublishedMaps) {
   const std::string partition = unique_partition();
   const std::string a = server_id("maps-a"), b = server_id("maps-b");
-  const auto server_a = start_server(228, partition, a);
-  const auto server_b = start_server(228, partition, b);
-  Client client(options_for(228, partition));
+  const auto server_a = start_server(213, partition, a);
+  const auto server_b = start_server(213, partition, b);
+  Client client(options_for(213, partition));
   ASSERT_TRUE(client.wait_for_server(kWait));
   ASSERT_EQ(await_servers(client, 2).size(), 2u);
   ASSERT_TRUE(each_serves(client, {a, b}));
@@ -423,8 +423,12 @@ TEST(Scale, AClientKilledMidRunLeavesNothingBehindOnTheServer) {
   })) << "the load client's work never queued up";
   load.kill();
   const auto killed_at = Clock::now();
-  // Within the lease and a margin: no queued work, no per-client state, the queue dropped.
-  const auto margin = 2s + 20s;
+  // The claim (README, Tests): forgotten about 2 s later, the lease (2 s) and the next status
+  // (50 ms) after the kill. It is judged against the lease plus 1.5 s for the lease check, the
+  // status and the observer's read; the wait goes on to 22 s so that a failure says how late.
+  const auto lease = 2s;
+  const auto bound = lease + 1500ms;
+  const auto margin = lease + 20s;
   std::optional<ServerInfo> last;
   const bool clean = [&] {
     while (Clock::now() - killed_at < margin) {
@@ -440,10 +444,11 @@ TEST(Scale, AClientKilledMidRunLeavesNothingBehindOnTheServer) {
   EXPECT_TRUE(clean) << "queue " << last->queue_depth << ", in flight " << last->in_flight
                      << ", clients " << last->clients;
   EXPECT_GT(last->abandoned, 0u) << "queued work was dropped, not planned for nobody";
-  std::cout
-      << "killed client forgotten after "
-      << std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - killed_at).count()
-      << " ms; " << last->abandoned << " queued requests dropped\n";
+  const auto took = std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - killed_at);
+  EXPECT_LE(took, bound) << "the killed client was forgotten " << took.count()
+                         << " ms after the kill, not within its 2 s lease and a status";
+  std::cout << "killed client forgotten after " << took.count() << " ms; " << last->abandoned
+            << " queued requests dropped\n";
 }
 
 }  // namespace
