@@ -85,7 +85,10 @@ std::string serialise(const wire::PlanRequestMsg& msg) {
 /// carrier has id 1.
 constexpr std::uint64_t kReEncapsulatedId = 7'777;
 
-wire::PlanRequestMsg carrier_request(std::uint32_t cells, std::uint64_t request_id = 1) {
+/// `client`: the carrier's client id; the garbage writer's own GUID, so that what the server
+/// refuses is the garbage and not (STATUS_FORBIDDEN) a client id that is not its sender's.
+wire::PlanRequestMsg carrier_request(std::uint32_t cells, std::uint64_t request_id = 1,
+                                     const wire::Guid& client = {}) {
   core::Query q;
   q.start = {0, 0};
   q.goal = {0, 0};
@@ -93,7 +96,9 @@ wire::PlanRequestMsg carrier_request(std::uint32_t cells, std::uint64_t request_
   grid.width = 1;
   grid.height = static_cast<std::int32_t>(std::max<std::uint32_t>(cells, 1));
   grid.data.assign(cells, 0);
-  return wire::to_request(q, grid, request_id);
+  wire::PlanRequestMsg msg = wire::to_request(q, grid, request_id);
+  msg.client_id = client;
+  return msg;
 }
 
 /// The first offset (≥ 8, past the headers) where two serialisations differ.
@@ -277,20 +282,21 @@ TEST(Garbage, RawGarbageOnTheRequestTopicLeavesTheServerServing) {
   ASSERT_NE(layout.algorithm, std::string::npos);
   ASSERT_NE(layout.kind, std::string::npos);
   ASSERT_NE(layout.length, 0u);
-  // Carriers of many sizes: valid requests with 0..2047 occupancy cells.
+  // Carriers of many sizes: valid requests with 0..2047 occupancy cells, from the raw writer.
+  const wire::Guid sender = raw.writer().guid();
   std::vector<std::string> carriers;
   for (std::uint32_t cells = 0; cells < 2048; cells += 7)
-    carriers.push_back(serialise(carrier_request(cells)));
+    carriers.push_back(serialise(carrier_request(cells, 1, sender)));
   std::vector<std::string> re_encapsulated;
   for (std::uint32_t cells = 0; cells < 2048; cells += 7)
-    re_encapsulated.push_back(serialise(carrier_request(cells, kReEncapsulatedId)));
+    re_encapsulated.push_back(serialise(carrier_request(cells, kReEncapsulatedId, sender)));
   // The enum fields follow the grid, so their offsets (find_layout's, from a 16-cell carrier) hold
   // only in carriers of that size: in a larger one put32 overwrote occupancy cells instead, and a
   // smaller one was left whole, and either could be planned ok.
-  const std::vector<std::string> enum_carriers = {serialise(carrier_request(16))};
+  const std::vector<std::string> enum_carriers = {serialise(carrier_request(16, 1, sender))};
   std::vector<std::string> large_carriers;
   for (std::uint32_t cells = 64'000; cells < 160'000; cells += 9'999)
-    large_carriers.push_back(serialise(carrier_request(cells)));
+    large_carriers.push_back(serialise(carrier_request(cells, 1, sender)));
 
   // The polite client plans one request at a time for as long as the flood lasts.
   std::atomic<bool> done{false};
