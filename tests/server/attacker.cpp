@@ -227,6 +227,9 @@ int impersonate_or_cancel(const Args& a, dds_entity_t participant) {
   std::uint8_t self[16];
   std::memcpy(self, own.v, 16);
   wait_matched(requests);
+  // Volatile topics: a cancel written before the server's cancel reader matched reaches nobody
+  // (with DDS Security each endpoint's match takes its own handshake of crypto tokens).
+  if (cancels != 0) wait_matched(cancels);
   // The server's reply writer must have matched our reader, or its answers go nowhere.
   const auto deadline = Clock::now() + 60s;
   dds_subscription_matched_status_t sm{};

@@ -155,7 +155,7 @@ struct Trust : ::testing::Test {
                                                   std::vector<std::string> extra = {}) {
     rstar::test::ChildProcess child = attacker(mode, std::move(extra));
     const auto status =
-        child.wait_for(std::chrono::duration_cast<std::chrono::milliseconds>(2 * kPatience));
+        child.wait_for(std::chrono::duration_cast<std::chrono::milliseconds>(4 * kPatience));
     EXPECT_TRUE(status && status->shell_code() == 0) << child.err();
     return parse(child.out());
   }
@@ -205,7 +205,7 @@ TEST_F(Trust, ARequestWithAnotherParticipantsClientIdIsRefusedToItsSenderAndNeve
     expect_own_plan(r);
     EXPECT_LE(r.request_id, static_cast<std::uint64_t>(kForged));  // ids the attacker used
   }
-  const auto status = attack.wait_for(kWait * 2);
+  const auto status = attack.wait_for(kWait * 4);
   ASSERT_TRUE(status && status->shell_code() == 0) << attack.err();
   const auto kv = parse(attack.out());
   EXPECT_EQ(as_int(kv, "forbidden"), kForged);
