@@ -24,19 +24,6 @@ void SenderDirectory::learn(const std::vector<wire::MatchedWriter>& writers) {
     writers_.insert_or_assign(w.publication, w.guid);
 }
 
-void SenderDirectory::retain(const std::vector<wire::MatchedWriter>& live) {
-  std::unordered_map<std::uint64_t, wire::Guid> kept;
-  for (const wire::MatchedWriter& w : live)
-    kept.emplace(w.publication, w.guid);
-  std::lock_guard lock(mutex_);
-  writers_.swap(kept);
-}
-
-std::size_t SenderDirectory::size() const {
-  std::lock_guard lock(mutex_);
-  return writers_.size();
-}
-
 std::set<ParticipantId> participants_of(const std::vector<wire::MatchedWriter>& writers) {
   std::set<ParticipantId> out;
   for (const wire::MatchedWriter& w : writers)

@@ -26,17 +26,14 @@ ParticipantId participant_of(const wire::Guid& guid);
 /// lock is a leaf (no DDS call is made under it), so it may be used under the intake lock.
 class SenderDirectory {
  public:
-  /// Writers known at most; past it, learn() keeps only the writers it is given.
+  /// Writers known at most (1 MiB or so of entries).
   static constexpr std::size_t kMaxWriters = 65536;
 
   /// The GUID of the writer behind a publication handle, when known.
   std::optional<wire::Guid> find(std::uint64_t publication) const;
-  /// Adds these writers (a reader's matched_writer_guids(), asked for outside any lock that a
-  /// listener waits for).
+  /// Adds these writers; past kMaxWriters it first forgets all it knew (a writer it forgot is
+  /// asked for again).
   void learn(const std::vector<wire::MatchedWriter>& writers);
-  /// Forgets every writer not in `live` (the readers' matched writers, unioned).
-  void retain(const std::vector<wire::MatchedWriter>& live);
-  std::size_t size() const;
 
  private:
   mutable std::mutex mutex_;

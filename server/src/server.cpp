@@ -127,15 +127,8 @@ constexpr auto kReaderPatience = 500ms;
 /// Set on the DDS thread, which relieves intake while one of its replies waits.
 thread_local bool t_dds_thread = false;
 
-/// The 12-byte GUID prefix that a client's reply reader shares with its request writer (one
-/// participant).
-using ReaderPrefix = std::array<std::uint8_t, 12>;
-
-ReaderPrefix prefix_of(const wire::Guid& client) {
-  ReaderPrefix prefix;
-  std::copy_n(client.begin(), prefix.size(), prefix.begin());
-  return prefix;
-}
+/// The GUID prefix (participant_of) that a client's reply reader shares with its request writer.
+using ReaderPrefix = ParticipantId;
 
 bool has_reader(const std::vector<wire::Guid>& readers, const ReaderPrefix& prefix) {
   return std::any_of(readers.begin(), readers.end(), [&](const wire::Guid& g) {
@@ -1233,7 +1226,7 @@ bool Server::Impl::reader_settled(const ReaderPrefix& prefix) {
 }
 
 void Server::Impl::remember_reader(const wire::Guid& client, bool found) {
-  const ReaderPrefix prefix = prefix_of(client);
+  const ReaderPrefix prefix = participant_of(client);
   std::lock_guard lock(readers_mutex_);
   // Forgotten past 4096, so that departed clients do not pile up (those still here are looked
   // up again at their next reply).
@@ -1254,7 +1247,7 @@ void Server::Impl::await_client_reader(const wire::Guid& client) {
   // before it has matched that client's reply reader, whose announcement may come later (a lost
   // datagram is sent again a heartbeat later); a reliable volatile reply written meanwhile
   // reaches no one. Seen as a first plan after wait_for_server that never got its reply.
-  const ReaderPrefix prefix = prefix_of(client);
+  const ReaderPrefix prefix = participant_of(client);
   if (reader_settled(prefix)) return;
   const auto deadline = Clock::now() + kReaderPatience;
   for (;;) {
@@ -1279,7 +1272,7 @@ void Server::Impl::write_parked(bool all) {
   const auto now = Clock::now();
   std::vector<Parked> ready, waiting;
   for (Parked& p : parked_) {
-    const ReaderPrefix prefix = prefix_of(p.reply.client_id);
+    const ReaderPrefix prefix = participant_of(p.reply.client_id);
     const bool found = has_reader(readers, prefix);
     if (found || now >= p.until) remember_reader(p.reply.client_id, found);
     if (all || found || now >= p.until || reader_settled(prefix)) {
@@ -1304,7 +1297,8 @@ void Server::Impl::write_reply(wire::PlanReplyMsg& reply) {
   try {
     if (!t_dds_thread) {
       await_client_reader(reply.client_id);
-    } else if (const ReaderPrefix prefix = prefix_of(reply.client_id); !reader_settled(prefix)) {
+    } else if (const ReaderPrefix prefix = participant_of(reply.client_id);
+               !reader_settled(prefix)) {
       if (has_reader(replies_->matched_reader_guids(), prefix)) {
         remember_reader(reply.client_id, true);
       } else {
