@@ -22,3 +22,17 @@ set_tests_properties(rstar_consumer_builds_against_the_install PROPERTIES
   RUN_SERIAL TRUE
   ENVIRONMENT_MODIFICATION
     "CYCLONEDDS_URI=set:file://${PROJECT_SOURCE_DIR}/idl/cyclonedds-loopback.xml")
+
+# The front README's first plan, built like any client's program, and its test (domain 89).
+add_executable(rstar_example_first_plan ${PROJECT_SOURCE_DIR}/client/examples/first_plan.cpp)
+target_link_libraries(rstar_example_first_plan PRIVATE rstar_build_flags rstar::client)
+if(RSTAR_SANITIZE MATCHES "thread")
+  target_sources(rstar_example_first_plan PRIVATE ${PROJECT_SOURCE_DIR}/tests/wire/tsan_suppressions.cpp)
+endif()
+rstar_add_test(client_readme_example_test test_readme_example.cpp ../wire/tsan_suppressions.cpp
+  LIBS rstar::client rstar::server Threads::Threads)
+add_dependencies(client_readme_example_test rstar_example_first_plan)
+target_compile_definitions(client_readme_example_test PRIVATE
+  RSTAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  RSTAR_EXAMPLE_SOURCE="${PROJECT_SOURCE_DIR}/client/examples/first_plan.cpp"
+  RSTAR_EXAMPLE="$<TARGET_FILE:rstar_example_first_plan>")

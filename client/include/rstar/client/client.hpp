@@ -21,10 +21,10 @@ namespace rstar::client {
 /// each inline grid (hundreds of kB, several times per request) reuse memory already mapped
 /// rather than, as glibc's defaults can fall into, being handed back and faulted in again per
 /// request. Call once at the start of main, before other threads; rstar-client and rstar-server
-/// do (what it gains: README "The service"). The price: freed memory stays with the process, up
-/// to its peak use. Does nothing with RSTAR_MALLOC_TUNING=off or when the environment sets
-/// glibc's thresholds itself; throws std::invalid_argument for another RSTAR_MALLOC_TUNING value
-/// than on / off. Returns what it did.
+/// do (what it gains: tests/README.md, "The service"). The price: freed memory stays with the
+/// process, up to its peak use. Does nothing with RSTAR_MALLOC_TUNING=off or when the environment
+/// sets glibc's thresholds itself; throws std::invalid_argument for another RSTAR_MALLOC_TUNING
+/// value than on / off. Returns what it did.
 std::string tune_allocator_for_large_grids();
 
 /// The domain that CYCLONEDDS_URI configures (domain 0 unless it says otherwise).
@@ -50,17 +50,19 @@ class Participant {
   std::shared_ptr<Impl> impl_;
 };
 
+/// How a Client is set up. Every member has a default initializer, so a designated initializer
+/// may name any of them (`Client client({.domain = 7});`) without -Wmissing-field-initializers.
 struct ClientOptions {
   /// The domain of the client's own participant (ignored when a Participant is given).
   std::uint32_t domain = kConfigDomain;
   /// DDS Security for the client's own participant (ignored when a Participant is given): a
   /// directory with identity_ca.pem, cert.pem, key.pem, permissions_ca.pem, governance.p7s and
-  /// permissions.p7s (README "Secure mode"); empty = no security. The plugins are looked for in
-  /// RSTAR_SECURITY_PLUGINS, else Debian's libddsc0debian folder.
-  std::filesystem::path security_dir;
+  /// permissions.p7s (server/README.md, "Secure mode"); empty = no security. The plugins are looked
+  /// for in RSTAR_SECURITY_PLUGINS, else Debian's libddsc0debian folder.
+  std::filesystem::path security_dir{};
   /// DDS partitions of every endpoint; empty = the default partition. A client meets only the
   /// servers with a partition in common.
-  std::vector<std::string> partitions;
+  std::vector<std::string> partitions{};
   /// How long plan / plan_async wait for a reply when the call does not say.
   std::chrono::milliseconds default_timeout{30'000};
   /// Send each request to one server chosen from the ServerStatus topic (see Client). False:

@@ -1,7 +1,7 @@
 #pragma once
 // DDS Security for rstar's participants: Cyclone's authentication, access control and
 // cryptography plugins, configured from a directory with a fixed layout (the one
-// docker/security/make-dev-pki.sh writes per identity; README "Secure mode"):
+// docker/security/make-dev-pki.sh writes per identity; server/README.md, "Secure mode"):
 //
 //   identity_ca.pem     the CA that signs the identity certificates of every participant
 //   cert.pem, key.pem   this participant's identity certificate (X.509) and its private key

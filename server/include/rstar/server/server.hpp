@@ -29,8 +29,8 @@ struct ServerOptions {
   /// DDS partitions of all the server's endpoints; empty = the default partition.
   std::vector<std::string> partitions;
   /// DDS Security: a directory with the server's identity, the CAs, the governance and its
-  /// permissions (README "Secure mode"); empty = no security. The plugins are looked for in
-  /// RSTAR_SECURITY_PLUGINS, else Debian's libddsc0debian folder.
+  /// permissions (server/README.md, "Secure mode"); empty = no security. The plugins are looked for
+  /// in RSTAR_SECURITY_PLUGINS, else Debian's libddsc0debian folder.
   std::filesystem::path security_dir;
   /// Planning threads; 0 = usable_cores().
   std::size_t workers = 0;
