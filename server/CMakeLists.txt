@@ -3,7 +3,14 @@
 
 add_library(rstar_server
   src/server.cpp
+  src/intake.cpp
+  src/admission.cpp
   src/job_board.cpp
+  src/workers.cpp
+  src/replies.cpp
+  src/clients.cpp
+  src/counters.cpp
+  src/status.cpp
   src/map_store.cpp
   src/senders.cpp
   src/memory_ledger.cpp
