@@ -6,7 +6,8 @@
 // Threads: the request listener (on_requests, on Cyclone's receive thread, with
 // ServerOptions::intake_listener) and the DDS thread (everything else) both take requests, under
 // the intake lock (IntakeLock). Lock order: map_take_mutex_, then the intake lock, then the
-// leaves under it (Clients', the board's, the sender directory's, Replies' deferred queue).
+// leaves under it (Clients', the board's, the memory ledger's, the sender directory's, the log
+// limits', Replies' deferred queue, Changes'). No reply is written under the intake lock.
 
 #include <atomic>
 #include <cstdint>
