@@ -1,6 +1,21 @@
-# rstar-client: the command implementations are the library rstar_cli (tested in-process by
-# tests/client); the executable is a shim over run_cli. The DDS client library rstar::client has its
-# public headers in include/rstar/client/ and is installed and exported (see the top level).
+# rstar-client: the tool's code is four libraries in four folders (namespace rstar::cli in all of
+# them), tested in-process by tests/client, tests/load and tests/experiment; the executable is a
+# shim over run_cli. The DDS client library rstar::client has its public headers in
+# include/rstar/client/ and is installed and exported (see the top level).
+#
+#   rstar-client (main.cpp)
+#     -> rstar::cli              cli/         the commands: their CLI11 options, run_cli
+#          -> rstar::experiment  experiment/  the experiment harness: plan, run, fit, report,
+#          |                                  plots, remote (whose runs go through the load engine)
+#          |    -> rstar::load
+#          -> rstar::load        load/        the load engine, its summary and records, histogram
+#          -> rstar::client_common
+#   rstar::experiment, rstar::load -> rstar::client_common  common/  what more than one room uses:
+#       exit codes, InputError and Context, connection and planner options, the DDS path
+#       (service), input reading, printing, pictures, record conversion
+#   rstar::client_common -> rstar::client, rstar::core
+# No edge points upwards: a room includes headers of its own folder and of the rooms below it.
+# The rooms' headers are private to the tool and its tests, included as "cli/...", "load/...", ...
 
 # rstar::client: plain C++ headers (core types only), so the wire layer and Cyclone are private.
 add_library(rstar_client
@@ -19,38 +34,57 @@ install(TARGETS rstar_client EXPORT rstarTargets ARCHIVE DESTINATION ${CMAKE_INS
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 
 # rstar::records (Protobuf records of the experiment and the load tool) is linked privately: no
-# Protobuf type appears in a cli/ header.
+# Protobuf type appears in a header of the tool's libraries.
 add_subdirectory(records)
+
+add_library(rstar_client_common STATIC
+  common/connection_options.cpp
+  common/service.cpp
+  common/planner_options.cpp
+  common/input.cpp
+  common/report.cpp
+  common/record_convert.cpp
+  common/picture.cpp)
+add_library(rstar::client_common ALIAS rstar_client_common)
+target_include_directories(rstar_client_common PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)
+target_link_libraries(rstar_client_common
+  PUBLIC rstar::core rstar::client
+  PRIVATE rstar_build_flags rstar::records CLI11::CLI11 nlohmann_json::nlohmann_json PkgConfig::STB)
+
+add_library(rstar_load STATIC
+  load/histogram.cpp
+  load/load_engine.cpp
+  load/load_report.cpp)
+add_library(rstar::load ALIAS rstar_load)
+target_link_libraries(rstar_load
+  PUBLIC rstar::client_common
+  PRIVATE rstar_build_flags rstar::records Threads::Threads nlohmann_json::nlohmann_json)
+
+add_library(rstar_experiment STATIC
+  experiment/experiment_plan.cpp
+  experiment/experiment_run.cpp
+  experiment/experiment_remote.cpp
+  experiment/experiment_report.cpp
+  experiment/experiment_plots.cpp
+  experiment/experiment_fit.cpp)
+add_library(rstar::experiment ALIAS rstar_experiment)
+target_link_libraries(rstar_experiment
+  PUBLIC rstar::client_common
+  PRIVATE rstar_build_flags rstar::load rstar::records Threads::Threads spdlog::spdlog)
 
 add_library(rstar_cli STATIC
   cli/run_cli.cpp
-  cli/planner_options.cpp
-  cli/input.cpp
-  cli/report.cpp
-  cli/record_convert.cpp
-  cli/picture.cpp
   cli/plan_command.cpp
   cli/scen_command.cpp
   cli/generate_command.cpp
   cli/status_command.cpp
-  cli/service.cpp
-  cli/experiment_plan.cpp
-  cli/experiment_run.cpp
-  cli/experiment_remote.cpp
-  cli/experiment_report.cpp
-  cli/experiment_plots.cpp
-  cli/experiment_fit.cpp
   cli/experiment_command.cpp
-  cli/histogram.cpp
-  cli/load_engine.cpp
-  cli/load_report.cpp
   cli/load_command.cpp)
-# The CLI's headers are private to the tool and its tests: included as "cli/...".
-target_include_directories(rstar_cli PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)
+add_library(rstar::cli ALIAS rstar_cli)
 target_link_libraries(rstar_cli
-  PUBLIC rstar::core rstar::client
-  PRIVATE rstar_build_flags rstar::records Threads::Threads CLI11::CLI11 nlohmann_json::nlohmann_json
-    spdlog::spdlog PkgConfig::STB)
+  PUBLIC rstar::client_common rstar::experiment
+  PRIVATE rstar_build_flags rstar::load Threads::Threads CLI11::CLI11 nlohmann_json::nlohmann_json
+    spdlog::spdlog)
 target_compile_definitions(rstar_cli PRIVATE RSTAR_VERSION="${PROJECT_VERSION}")
 
 add_executable(rstar-client main.cpp)

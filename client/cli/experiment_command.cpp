@@ -13,13 +13,13 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "cli/experiment_fit.hpp"
-#include "cli/experiment_plots.hpp"
-#include "cli/experiment_remote.hpp"
-#include "cli/experiment_report.hpp"
-#include "cli/experiment_run.hpp"
 #include "cli/run_cli.hpp"
-#include "cli/service.hpp"
+#include "common/service.hpp"
+#include "experiment/experiment_fit.hpp"
+#include "experiment/experiment_plots.hpp"
+#include "experiment/experiment_remote.hpp"
+#include "experiment/experiment_report.hpp"
+#include "experiment/experiment_run.hpp"
 
 #ifndef RSTAR_VERSION
 #define RSTAR_VERSION "unknown"

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "cli/commands.hpp"
-#include "cli/experiment_plan.hpp"
+#include "experiment/experiment_plan.hpp"
 
 namespace CLI {
 class App;

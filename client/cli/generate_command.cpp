@@ -7,9 +7,9 @@
 #include <system_error>
 
 #include "cli/commands.hpp"
-#include "cli/input.hpp"
-#include "cli/report.hpp"
 #include "cli/run_cli.hpp"
+#include "common/input.hpp"
+#include "common/report.hpp"
 #include "rstar/core/map_io.hpp"
 #include "rstar/core/planner.hpp"
 #include "rstar/core/testbed.hpp"

@@ -14,10 +14,10 @@
 #include <sstream>
 #include <thread>
 
-#include "cli/load_engine.hpp"
-#include "cli/load_report.hpp"
 #include "cli/run_cli.hpp"
-#include "cli/service.hpp"
+#include "common/service.hpp"
+#include "load/load_engine.hpp"
+#include "load/load_report.hpp"
 
 namespace rstar::cli {
 namespace {

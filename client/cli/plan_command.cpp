@@ -6,12 +6,12 @@
 #include <optional>
 
 #include "cli/commands.hpp"
-#include "cli/input.hpp"
-#include "cli/picture.hpp"
-#include "cli/planner_options.hpp"
-#include "cli/report.hpp"
 #include "cli/run_cli.hpp"
-#include "cli/service.hpp"
+#include "common/input.hpp"
+#include "common/picture.hpp"
+#include "common/planner_options.hpp"
+#include "common/report.hpp"
+#include "common/service.hpp"
 #include "rstar/client/client.hpp"
 #include "rstar/core/planner.hpp"
 

@@ -11,7 +11,7 @@
 
 #include "cli/commands.hpp"
 #include "cli/run_cli.hpp"
-#include "cli/service.hpp"
+#include "common/service.hpp"
 #include "rstar/client/client.hpp"
 
 namespace rstar::cli {

@@ -1,7 +1,8 @@
 # rstar::records: the records files of the experiment and the load tool. The schema
 # (../proto/rstar_records.proto) is compiled by Debian's protoc through CMake's FindProtobuf; the
 # generated code is this library's public interface, so Protobuf stays out of every other
-# library's headers (rstar_cli links this privately).
+# library's headers (the tool's rstar_client_common, rstar_load and rstar_experiment link it
+# privately).
 
 find_package(Protobuf REQUIRED)
 

@@ -15,11 +15,11 @@
 #include <string>
 #include <vector>
 
-#include "cli/picture.hpp"
-#include "cli/planner_options.hpp"
-#include "cli/report.hpp"
 #include "cli/run_cli.hpp"
 #include "cli_run.hpp"
+#include "common/picture.hpp"
+#include "common/planner_options.hpp"
+#include "common/report.hpp"
 #include "rstar/core/map_io.hpp"
 #include "rstar/core/testbed.hpp"
 #include "test_support.hpp"

@@ -8,7 +8,7 @@ rstar_add_test(rstar_experiment_tests
   test_fit.cpp
   test_remote.cpp
   ../wire/tsan_suppressions.cpp
-  LIBS rstar_cli rstar::records spdlog::spdlog Threads::Threads)
+  LIBS rstar_cli rstar::experiment rstar::records spdlog::spdlog Threads::Threads)
 add_dependencies(rstar_experiment_tests rstar-client rstar-server)
 target_compile_definitions(rstar_experiment_tests PRIVATE
   RSTAR_CLIENT_EXE="$<TARGET_FILE:rstar-client>"

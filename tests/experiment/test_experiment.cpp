@@ -28,10 +28,10 @@
 #include <vector>
 
 #include "cli/experiment_command.hpp"
-#include "cli/experiment_plots.hpp"
-#include "cli/experiment_report.hpp"
 #include "cli/run_cli.hpp"
 #include "cli_run.hpp"
+#include "experiment/experiment_plots.hpp"
+#include "experiment/experiment_report.hpp"
 #include "experiment_test_util.hpp"
 #include "rstar/records/records.hpp"
 #include "test_support.hpp"

@@ -19,10 +19,10 @@
 #include <vector>
 
 #include "cli/experiment_command.hpp"
-#include "cli/experiment_fit.hpp"
-#include "cli/experiment_run.hpp"
-#include "cli/planner_options.hpp"
 #include "cli/run_cli.hpp"
+#include "common/planner_options.hpp"
+#include "experiment/experiment_fit.hpp"
+#include "experiment/experiment_run.hpp"
 #include "rstar/core/rstar_params.hpp"
 #include "test_support.hpp"
 

@@ -13,8 +13,8 @@
 
 #include "cli/commands.hpp"
 #include "cli/experiment_command.hpp"
-#include "cli/experiment_plan.hpp"
-#include "cli/experiment_report.hpp"
+#include "experiment/experiment_plan.hpp"
+#include "experiment/experiment_report.hpp"
 #include "rstar/core/rstar_params.hpp"
 
 namespace rstar::cli {

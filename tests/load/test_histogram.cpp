@@ -10,7 +10,7 @@
 #include <limits>
 #include <vector>
 
-#include "cli/histogram.hpp"
+#include "load/histogram.hpp"
 #include "rstar/core/rng.hpp"
 
 namespace rstar::cli {

@@ -20,11 +20,11 @@
 #include <vector>
 
 #include "../client_dds/client_dds_util.hpp"
-#include "cli/histogram.hpp"
-#include "cli/load_engine.hpp"
-#include "cli/load_report.hpp"
 #include "cli/run_cli.hpp"
 #include "cli_run.hpp"
+#include "load/histogram.hpp"
+#include "load/load_engine.hpp"
+#include "load/load_report.hpp"
 #include "rstar/core/map_io.hpp"
 #include "rstar/core/testbed.hpp"
 #include "rstar/wire/dds.hpp"

@@ -12,9 +12,9 @@
 #include <string>
 #include <vector>
 
-#include "cli/load_report.hpp"
 #include "cli/run_cli.hpp"
 #include "cli_run.hpp"
+#include "load/load_report.hpp"
 #include "rstar/core/rng.hpp"
 #include "rstar/records/records.hpp"
 

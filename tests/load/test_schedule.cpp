@@ -11,7 +11,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "cli/load_engine.hpp"
+#include "load/load_engine.hpp"
 
 namespace rstar::cli {
 namespace {

@@ -1,7 +1,7 @@
 # Scale-out: several real rstar-server processes on loopback, rstar::client choosing among them,
 # failover after kill -9, and a killed client leaving nothing behind. Domains 228, 213, 176..179.
 rstar_add_test(scale_test test_scale.cpp ../wire/tsan_suppressions.cpp HEAVY
-  LIBS rstar::client rstar_cli Threads::Threads)
+  LIBS rstar::client rstar::load Threads::Threads)
 add_dependencies(scale_test rstar-server rstar-client)
 target_compile_definitions(scale_test PRIVATE
   RSTAR_SERVER_BINARY="$<TARGET_FILE:rstar-server>"

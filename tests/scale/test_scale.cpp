@@ -25,8 +25,8 @@
 #include <vector>
 
 #include "child_process.hpp"
-#include "cli/load_engine.hpp"
-#include "cli/load_report.hpp"
+#include "load/load_engine.hpp"
+#include "load/load_report.hpp"
 #include "rstar/client/client.hpp"
 #include "rstar/core/testbed.hpp"
 

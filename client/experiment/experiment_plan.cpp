@@ -1,11 +1,11 @@
-#include "cli/experiment_plan.hpp"
+#include "experiment/experiment_plan.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
 
-#include "cli/report.hpp"
+#include "common/report.hpp"
 
 namespace rstar::cli {
 namespace {

@@ -14,8 +14,8 @@
 #include <string>
 #include <vector>
 
-#include "cli/experiment_plan.hpp"
-#include "cli/experiment_run.hpp"
+#include "experiment/experiment_plan.hpp"
+#include "experiment/experiment_run.hpp"
 
 namespace rstar::cli {
 

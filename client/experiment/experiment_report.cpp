@@ -1,4 +1,4 @@
-#include "cli/experiment_report.hpp"
+#include "experiment/experiment_report.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,7 @@
 #include <limits>
 #include <sstream>
 
-#include "cli/report.hpp"
+#include "common/report.hpp"
 #include "rstar/core/rstar_params.hpp"
 
 namespace rstar::cli {

@@ -16,7 +16,7 @@
 #include <string_view>
 #include <vector>
 
-#include "cli/experiment_plan.hpp"
+#include "experiment/experiment_plan.hpp"
 #include "rstar/core/planner.hpp"
 #include "rstar/core/testbed.hpp"
 

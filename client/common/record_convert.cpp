@@ -1,4 +1,4 @@
-#include "cli/record_convert.hpp"
+#include "common/record_convert.hpp"
 
 #include <cmath>
 

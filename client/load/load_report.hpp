@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "cli/histogram.hpp"
-#include "cli/load_engine.hpp"
+#include "load/histogram.hpp"
+#include "load/load_engine.hpp"
 
 namespace rstar::cli {
 
@@ -103,10 +103,10 @@ void write_summary_text(std::ostream& out, const LoadSettings& settings,
 void write_summary_json(std::ostream& out, const LoadSettings& settings,
                         const LoadSummary& summary);
 
-/// The exit code a run with this summary ends with (run_cli.hpp), and why, for a person: lost or
-/// unsent requests kExitUnavailable, an internal error or an invalid path kExitInternal, a refusal
-/// (busy, ...) kExitRejected, another planning outcome than ok kExitNotOk; else kExitOk with an
-/// empty reason.
+/// The exit code a run with this summary ends with (common/context.hpp), and why, for a person:
+/// lost or unsent requests kExitUnavailable, an internal error or an invalid path kExitInternal, a
+/// refusal (busy, ...) kExitRejected, another planning outcome than ok kExitNotOk; else kExitOk
+/// with an empty reason.
 struct LoadVerdict {
   int code = 0;
   std::string reason;

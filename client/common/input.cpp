@@ -1,10 +1,10 @@
-#include "cli/input.hpp"
+#include "common/input.hpp"
 
 #include <exception>
 #include <stdexcept>
 
-#include "cli/commands.hpp"
-#include "cli/planner_options.hpp"
+#include "common/context.hpp"
+#include "common/planner_options.hpp"
 
 namespace rstar::cli {
 

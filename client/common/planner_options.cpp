@@ -1,4 +1,4 @@
-#include "cli/planner_options.hpp"
+#include "common/planner_options.hpp"
 
 #include <CLI/CLI.hpp>
 #include <charconv>

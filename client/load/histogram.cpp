@@ -1,4 +1,4 @@
-#include "cli/histogram.hpp"
+#include "load/histogram.hpp"
 
 #include <algorithm>
 #include <bit>

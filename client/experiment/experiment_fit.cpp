@@ -1,4 +1,4 @@
-#include "cli/experiment_fit.hpp"
+#include "experiment/experiment_fit.hpp"
 
 #include <spdlog/spdlog.h>
 #include <unistd.h>
@@ -21,11 +21,10 @@
 #include <thread>
 #include <unordered_map>
 
-#include "cli/commands.hpp"
-#include "cli/experiment_plots.hpp"
-#include "cli/experiment_run.hpp"
-#include "cli/report.hpp"
-#include "cli/run_cli.hpp"
+#include "common/context.hpp"
+#include "common/report.hpp"
+#include "experiment/experiment_plots.hpp"
+#include "experiment/experiment_run.hpp"
 #include "rstar/core/map_io.hpp"
 #include "rstar/core/rng.hpp"
 

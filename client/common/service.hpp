@@ -9,8 +9,8 @@
 #include <ostream>
 #include <string>
 
-#include "cli/commands.hpp"
-#include "cli/planner_options.hpp"
+#include "common/connection_options.hpp"
+#include "common/planner_options.hpp"
 #include "rstar/client/client.hpp"
 #include "rstar/core/planner.hpp"
 

@@ -1,4 +1,4 @@
-#include "cli/experiment_remote.hpp"
+#include "experiment/experiment_remote.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -7,9 +7,9 @@
 #include <optional>
 #include <utility>
 
-#include "cli/load_engine.hpp"
-#include "cli/run_cli.hpp"
-#include "cli/service.hpp"
+#include "common/context.hpp"
+#include "common/service.hpp"
+#include "load/load_engine.hpp"
 
 namespace rstar::cli {
 namespace {

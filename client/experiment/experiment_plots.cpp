@@ -1,4 +1,4 @@
-#include "cli/experiment_plots.hpp"
+#include "experiment/experiment_plots.hpp"
 
 #include <fcntl.h>
 #include <spawn.h>
@@ -13,9 +13,9 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "cli/experiment_run.hpp"
-#include "cli/picture.hpp"
-#include "cli/report.hpp"
+#include "common/picture.hpp"
+#include "common/report.hpp"
+#include "experiment/experiment_run.hpp"
 
 extern char** environ;
 

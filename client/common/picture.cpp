@@ -1,4 +1,4 @@
-#include "cli/picture.hpp"
+#include "common/picture.hpp"
 
 #include <stb/stb_image_write.h>
 

@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "cli/experiment_plan.hpp"
-#include "cli/experiment_report.hpp"
+#include "experiment/experiment_plan.hpp"
+#include "experiment/experiment_report.hpp"
 
 namespace rstar::cli {
 

@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "cli/planner_options.hpp"
+#include "common/planner_options.hpp"
 #include "rstar/client/client.hpp"
 #include "rstar/client/request.hpp"
 #include "rstar/core/grid.hpp"

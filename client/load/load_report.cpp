@@ -1,4 +1,4 @@
-#include "cli/load_report.hpp"
+#include "load/load_report.hpp"
 
 #include <algorithm>
 #include <charconv>
@@ -10,10 +10,9 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "cli/commands.hpp"
-#include "cli/planner_options.hpp"
-#include "cli/record_convert.hpp"
-#include "cli/run_cli.hpp"
+#include "common/context.hpp"
+#include "common/planner_options.hpp"
+#include "common/record_convert.hpp"
 #include "rstar/core/cost_model.hpp"
 #include "rstar/records/records.hpp"
 

@@ -1,4 +1,4 @@
-#include "cli/experiment_run.hpp"
+#include "experiment/experiment_run.hpp"
 
 #include <sched.h>
 #include <time.h>
@@ -16,8 +16,8 @@
 #include <unordered_map>
 #include <utility>
 
-#include "cli/commands.hpp"
-#include "cli/record_convert.hpp"
+#include "common/context.hpp"
+#include "common/record_convert.hpp"
 #include "rstar/records/records.hpp"
 
 namespace rstar::cli {

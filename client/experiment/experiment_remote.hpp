@@ -17,8 +17,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "cli/commands.hpp"
-#include "cli/experiment_run.hpp"
+#include "common/connection_options.hpp"
+#include "experiment/experiment_run.hpp"
 #include "rstar/client/client.hpp"
 
 namespace rstar::cli {

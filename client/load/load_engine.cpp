@@ -1,4 +1,4 @@
-#include "cli/load_engine.hpp"
+#include "load/load_engine.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -13,9 +13,9 @@
 #include <thread>
 #include <variant>
 
-#include "cli/commands.hpp"
-#include "cli/input.hpp"
-#include "cli/service.hpp"
+#include "common/context.hpp"
+#include "common/input.hpp"
+#include "common/service.hpp"
 
 namespace rstar::cli {
 namespace {

@@ -1,4 +1,4 @@
-#include "cli/report.hpp"
+#include "common/report.hpp"
 
 #include <array>
 #include <charconv>
@@ -9,7 +9,7 @@
 #include <sstream>
 #include <vector>
 
-#include "cli/planner_options.hpp"
+#include "common/planner_options.hpp"
 #include "rstar/core/status.hpp"
 
 namespace rstar::cli {

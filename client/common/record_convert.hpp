@@ -1,7 +1,7 @@
 #pragma once
 // The one place a core result becomes the records' Protobuf form, shared by the experiment and the
 // load tool so that both write the same fields the same way. The Protobuf type is only declared
-// here: a cli/ header includes no Protobuf header.
+// here: no header under client/cli, common, load or experiment includes a Protobuf header.
 
 #include "rstar/core/cost_model.hpp"
 #include "rstar/core/planner.hpp"
