@@ -2,12 +2,9 @@
 // The rstar-client commands. Each one adds its subcommand to the CLI11 app (binding the options to
 // a struct) and runs from that struct once the command line has been parsed.
 
+#include <cstddef>
 #include <cstdint>
-#include <optional>
-#include <ostream>
-#include <stdexcept>
 #include <string>
-#include <vector>
 
 #include "common/connection_options.hpp"
 #include "common/context.hpp"

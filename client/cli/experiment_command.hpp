@@ -19,7 +19,7 @@ namespace rstar::cli {
 
 struct ExperimentCommand {
   bool local = false;  ///< the default; accepted for symmetry with the other commands
-  /// Plan through the rstar servers on `connection` (experiment_remote.hpp).
+  /// Plan through the rstar servers on `connection` (experiment/experiment_remote.hpp).
   bool remote = false;
   ConnectionOptions connection;
   /// --remote: requests in flight; 0 = 2 × the servers' workers.
@@ -46,7 +46,7 @@ struct ExperimentCommand {
   std::uint64_t seed = 1;
 };
 
-/// The --series value that runs the fit of the bindings (experiment_fit.hpp) instead.
+/// The --series value that runs the fit of the bindings (experiment/experiment_fit.hpp) instead.
 inline constexpr const char* kFitSeries = "fit";
 
 /// In-process hooks for tests.

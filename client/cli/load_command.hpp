@@ -48,8 +48,8 @@ struct ReportCommand {
 CLI::App* add_load_command(CLI::App& app, LoadCommand& command);
 CLI::App* add_report_command(CLI::App& app, ReportCommand& command);
 
-/// Exit codes as common/context.hpp, from the run's outcome (see verdict in load_report.hpp); a
-/// stop request ends the run early after the requests in flight (for tests).
+/// Exit codes as common/context.hpp, from the run's outcome (see verdict in load/load_report.hpp);
+/// a stop request ends the run early after the requests in flight (for tests).
 int run_load_command(const LoadCommand& command, Context& context, std::stop_token stop = {});
 /// text/json: the summary and the exit code the run had; csv/jsonl: the records, exit 0. A
 /// damaged file is read up to the damage, said so on stderr, and exits kExitUsage.

@@ -1,8 +1,8 @@
 #pragma once
 // The experiment's remote mode (`experiment --remote`): the plan's runs go to running rstar
-// servers through the load engine (load_engine.hpp: one client, grids by map reference, a closed
-// loop of N requests in flight). Grids are generated, published and run a batch at a time, in
-// plan order (the next batch prepared while the current one plans), and withdrawn once their
+// servers through the load engine (load/load_engine.hpp: one client, grids by map reference, a
+// closed loop of N requests in flight). Grids are generated, published and run a batch at a time,
+// in plan order (the next batch prepared while the current one plans), and withdrawn once their
 // runs are done, so the servers never hold more than kRemoteMapsHeld of the experiment's maps
 // (a server holds at most 16 of one client's by default, --max-maps-per-client).
 //
