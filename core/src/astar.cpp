@@ -23,23 +23,13 @@ class AStarPlanner final : public Planner {
     BudgetMeter meter(budget);
     const std::uint32_t source = grid.raw_index(query.start);
     const std::uint32_t target = grid.raw_index(query.goal);
-    const SearchOutcome out = with_search_kernel(
-        query.costs, t.weight, query.diagonal, space_, [&]<DiagonalRule kRule>(auto& open) {
-          return weighted_astar<kRule>(setup, space_, open, source, target, UINT64_MAX, meter);
-        });
+    const SearchOutcome out =
+        search_grid(setup, query.diagonal, space_, source, target, UINT64_MAX, meter);
     t.expansions = out.expansions;
     t.cells = out.generated;
     switch (out.end) {
       case SearchEnd::found:
-        if (!append_cells(grid, space_, source, target, result.path, meter)) {
-          result.path.clear();
-          result.status = meter.status();
-          result.message = meter.why();
-          break;
-        }
-        result.status = Status::ok;
-        t.cost = query.costs.to_units(out.cost);
-        t.length = path_length(result.path);
+        take_found_path(grid, space_, source, target, out.cost, query.costs, meter, result);
         break;
       case SearchEnd::exhausted:
       case SearchEnd::limit:

@@ -450,4 +450,38 @@ decltype(auto) with_search_kernel(const CostModel& costs, double weight, Diagona
   return with_rule.template operator()<DiagonalRule::corner_cutting>();
 }
 
+/// weighted_astar with the kernel with_search_kernel picks for the setup and the diagonal rule.
+inline SearchOutcome search_grid(const SearchSetup& setup, DiagonalRule rule,
+                                 GridSearchSpace& space, std::uint32_t source, std::uint32_t target,
+                                 std::uint64_t max_expansions, BudgetMeter& meter) {
+  return with_search_kernel(
+      setup.costs, setup.weight, rule, space, [&]<DiagonalRule kRule>(auto& open) {
+        return weighted_astar<kRule>(setup, space, open, source, target, max_expansions, meter);
+      });
+}
+
+/// Marks result as a found path of `cost` (internal units) over the cells already in
+/// result.path: status ok, and the path's cost and length in the telemetry.
+inline void set_found(PlanResult& result, const CostModel& costs, Cost cost) {
+  result.status = Status::ok;
+  result.telemetry.cost = costs.to_units(cost);
+  result.telemetry.length = path_length(result.path);
+}
+
+/// After a search from source that found target at `cost`: the path's cells into result.path,
+/// then set_found. When the budget runs out on the walk, result has no path and the budget's
+/// status and message, and the return is false.
+inline bool take_found_path(const Grid& grid, const GridSearchSpace& space, std::uint32_t source,
+                            std::uint32_t target, Cost cost, const CostModel& costs,
+                            BudgetMeter& meter, PlanResult& result) {
+  if (!append_cells(grid, space, source, target, result.path, meter)) {
+    result.path.clear();
+    result.status = meter.status();
+    result.message = meter.why();
+    return false;
+  }
+  set_found(result, costs, cost);
+  return true;
+}
+
 }  // namespace rstar::core::detail
