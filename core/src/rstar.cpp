@@ -22,21 +22,9 @@
 // - Completeness: if OPEN runs dry before any expanded state came within Δ of the goal, the goal
 //   is connected to the closed state with the best g + h, so R* finds a path whenever one exists.
 //
-// RStarVariant::paper keeps AVOID as a flag on the state that never clears, as published.
-// RStarVariant::tail_safe, the default, differs in three places, each measured to remove R*'s
-// tail (shared/notes/rstar-cost.md; the benchmarks and the experiment report show it):
-// - AVOID belongs to the edge from the current predecessor, and a state is avoided only when
-//   every one of its predecessor edges has failed: a new or untried predecessor edge makes it
-//   ordinary again and gives it a fresh limited search;
-// - successors snap to a lattice of spacing radius/4 (absolute coordinates), so nearby draws
-//   coincide and Γ stays small in heuristic pockets;
-// - the first exhausted local search has explored the start's whole component: from then on
-//   successors outside it are never drawn, and a goal outside it is no_path at once;
-// - a work cap: once R* has spent as many expansions (high-level and local) as a quarter of the
-//   grid's free cells — a quarter of what A* could ever cost — it finishes with one weighted A*
-//   from start to goal (same w; cost ≤ w · optimal), and says so in the result's message. On the
-//   seed's testbed it never triggers; it bounds the tail on maps where dist(s,g) badly
-//   underestimates the path.
+// The two variants (RStarVariant::paper and ::tail_safe) run this one search; the rules in which
+// they differ, and only those, are the two policies PaperRules and TailSafeRules below, each
+// with the reasons for its rules.
 //
 // Both variants cap Γ's memory (states, edges, local paths, OPEN) at kGraphBytes: past it R*
 // finishes with the same weighted A* and says "memory cap" in the message. No accepted K, Δ or m
@@ -86,7 +74,7 @@ struct State {
   std::uint32_t first_in = kNone;
   std::uint32_t version = 0;
   bool closed = false;
-  bool avoid = false;  ///< RStarVariant::paper's sticky label
+  bool avoid = false;  ///< PaperRules' label
   bool dead = false;
 };
 
@@ -103,6 +91,74 @@ struct Later {
     if (a.avoid != b.avoid) return a.avoid;
     if (a.f != b.f) return a.f > b.f;
     return a.g < b.g;
+  }
+};
+
+/// Why a state's predecessor or g changed, for the policies' AVOID rules.
+enum class Relabel : std::uint8_t {
+  new_predecessor,  ///< an edge drawn (or the goal connected) gave it a lower g
+  reparented,       ///< its edge's local search failed or cost too much: the best in-edge chosen
+  kept,             ///< its edge's local search found a path cheap enough to keep it
+};
+
+// The variants' policies: where, and only where, RStarVariant::paper and ::tail_safe differ. The
+// search is a template over them (resolved at compile time, one instantiation each), so its loop
+// has no variant test. Each policy supplies:
+// - avoided(s, bp, too_costly): s's priority class (AVOID or not) when it is pushed, given the
+//   state of its edge from the current predecessor and whether g(s) > w·dist(start, s);
+// - relabel(s, why, too_costly): s's own label, after its predecessor or g changed (why) and
+//   before it is pushed;
+// - kFailedEdgesLast: a predecessor edge whose limited search failed ranks below every untried or
+//   computed one, in choosing the best predecessor and when a fresh edge is drawn;
+// - lattice_spacing(radius): successors snap to a lattice of that spacing (1: no lattice);
+// - kLearnsComponent: the first exhausted local search marks the start's component;
+// - work_cap(free_cells): expansions after which R* finishes with weighted A*.
+// relabel is called wherever a state's g or predecessor changes, so a rule that recomputes the
+// priority class on every such change (the published R* read more strictly) is a change to a
+// policy alone.
+
+/// RStarVariant::paper, as Likhachev & Stentz publish it: AVOID is a label on the state that
+/// never clears, set when a state's g first exceeds w·dist(start, s) through a new predecessor,
+/// or when its local search fails or costs too much. No lattice, no learnt component, no cap.
+struct PaperRules {
+  static bool avoided(const State& s, EdgeState /*bp*/, bool /*too_costly*/) { return s.avoid; }
+  static void relabel(State& s, Relabel why, bool too_costly) {
+    if (why == Relabel::reparented || (why == Relabel::new_predecessor && too_costly))
+      s.avoid = true;
+  }
+  static constexpr bool kFailedEdgesLast = false;
+  static std::int32_t lattice_spacing(std::int32_t /*radius_cells*/) { return 1; }
+  static constexpr bool kLearnsComponent = false;
+  static std::uint64_t work_cap(std::uint64_t /*free_cells*/) { return UINT64_MAX; }
+};
+
+/// RStarVariant::tail_safe, the default. Each rule was measured to remove R*'s tail
+/// (shared/notes/rstar-cost.md; the benchmarks and the experiment report show it):
+/// - AVOID belongs to the edge from the current predecessor, and a state is avoided only when
+///   every one of its predecessor edges has failed: a new or untried predecessor edge makes it
+///   ordinary again and gives it a fresh limited search; a state whose g exceeds
+///   w·dist(start, s) is avoided too (avoided, kFailedEdgesLast; relabel keeps no label);
+/// - successors snap to a lattice of spacing radius/4 (absolute coordinates), so nearby draws
+///   coincide and Γ stays small in heuristic pockets;
+/// - the first exhausted local search has explored the start's whole component: from then on
+///   successors outside it are never drawn, and a goal outside it is no_path at once;
+/// - a work cap: once R* has spent as many expansions (high-level and local) as a quarter of the
+///   grid's free cells — a quarter of what A* could ever cost — it finishes with one weighted A*
+///   from start to goal (same w; cost ≤ w · optimal), and says so in the result's message. On
+///   the seed's testbed it never triggers; it bounds the tail on maps where dist(s,g) badly
+///   underestimates the path.
+struct TailSafeRules {
+  static bool avoided(const State& /*s*/, EdgeState bp, bool too_costly) {
+    return bp == EdgeState::failed || too_costly;
+  }
+  static void relabel(State& /*s*/, Relabel /*why*/, bool /*too_costly*/) {}
+  static constexpr bool kFailedEdgesLast = true;
+  static std::int32_t lattice_spacing(std::int32_t radius_cells) {
+    return std::max(1, radius_cells / 4);
+  }
+  static constexpr bool kLearnsComponent = true;
+  static std::uint64_t work_cap(std::uint64_t free_cells) {
+    return std::max<std::uint64_t>(kMinWorkCap, free_cells / 4);
   }
 };
 
@@ -141,7 +197,9 @@ class RStarPlanner final : public Planner {
 
   PlanResult plan(const Grid& grid, const Query& query, const Budget& budget) override {
     const auto t0 = std::chrono::steady_clock::now();
-    PlanResult result = search(grid, query, budget);
+    PlanResult result = query.variant == RStarVariant::paper
+                            ? search<PaperRules>(grid, query, budget)
+                            : search<TailSafeRules>(grid, query, budget);
     result.telemetry.avoid_labels = avoid_labels_;
     if (query.record_states) {
       result.states.reserve(states_.size());
@@ -155,19 +213,19 @@ class RStarPlanner final : public Planner {
   }
 
  private:
+  template <class Rules>
   PlanResult search(const Grid& grid, const Query& query, const Budget& budget) {
     PlanResult result;
     Telemetry& t = result.telemetry;
     grid_ = &grid;
     costs_ = query.costs;
-    paper_ = query.variant == RStarVariant::paper;
     params_ = resolve_rstar_params(query.rstar, query.weight, costs_.dist(query.start, query.goal),
                                    costs_);
     t.rstar = params_;
     t.weight = params_.weight;
     t.seed = query.seed;
     weight_ = params_.weight;
-    spacing_ = paper_ ? 1 : std::max(1, params_.radius_cells / 4);
+    spacing_ = Rules::lattice_spacing(params_.radius_cells);
     if (circle_radius_ != params_.radius_cells) {
       // Every cell of a circle wider than the grid's diagonal lies outside the grid: skip
       // drawing it (a radius of 32768 is 185 k cells to sort, before the first clock check).
@@ -186,15 +244,12 @@ class RStarPlanner final : public Planner {
     goal_cell_ = grid.raw_index(query.goal);
     Rng rng(query.seed);
     BudgetMeter meter(budget);
-    // The tail-safe variant's safety net: R* that has spent a quarter of what a full A* could
-    // cost (one expansion per free cell) finishes with a plain weighted A* instead.
-    const std::uint64_t free_cells = grid.cell_count() - grid.blocked_count();
-    if (!paper_) meter.set_soft_cap(std::max<std::uint64_t>(kMinWorkCap, free_cells / 4));
+    meter.set_soft_cap(Rules::work_cap(grid.cell_count() - grid.blocked_count()));
     const SearchSetup setup{&grid, costs_, weight_};
 
     const std::uint32_t start = state_at(grid.raw_index(query.start));
     states_[start].g = 0;
-    push(start);
+    push<Rules>(start);
 
     auto finish = [&](Status status, std::string message) {
       result.status = status;
@@ -221,19 +276,14 @@ class RStarPlanner final : public Planner {
           const std::uint32_t from_cell = states_[e.from].cell;
           const std::uint64_t limit =
               top.avoid ? UINT64_MAX : static_cast<std::uint64_t>(params_.m);
-          const SearchOutcome out = with_search_kernel(
-              costs_, weight_, query.diagonal, local_, [&]<DiagonalRule kRule>(auto& open) {
-                return weighted_astar<kRule>(setup, local_, open, from_cell, s.cell, limit, meter);
-              });
-          ++t.local_searches;
-          t.local_expansions += out.expansions;
-          t.local_peak_cells = std::max<std::uint64_t>(t.local_peak_cells, out.generated);
+          const SearchOutcome out =
+              local_search(setup, query.diagonal, from_cell, s.cell, limit, meter, t);
           if (out.end == SearchEnd::budget) {
             if (meter.soft_stopped())
               return finish_with_wastar(grid, query, meter, result, kWorkCap);
             return finish(meter.status(), meter.why());
           }
-          const bool kept = reevaluate(id, out, meter);
+          const bool kept = reevaluate<Rules>(id, out, meter);
           if (path_refused_ || graph_full())
             return finish_with_wastar(grid, query, meter, result, kMemoryCap);
           if (!kept) {
@@ -246,7 +296,6 @@ class RStarPlanner final : public Planner {
           continue;
         }
         if (s.cell == goal_cell_) {
-          result.status = Status::ok;
           extract(id, start, result, meter);
           t.cells = states_.size();
           return result;
@@ -256,7 +305,7 @@ class RStarPlanner final : public Planner {
           if (meter.soft_stopped()) return finish_with_wastar(grid, query, meter, result, kWorkCap);
           return finish(meter.status(), meter.why());
         }
-        expand(id, rng, meter);
+        expand<Rules>(id, rng, meter);
         if (graph_full()) return finish_with_wastar(grid, query, meter, result, kMemoryCap);
         if (!meter.tick(0)) return finish(meter.status(), meter.why());
       }
@@ -265,12 +314,23 @@ class RStarPlanner final : public Planner {
       // best g + h; its local search, unlimited once AVOID, finds the path or proves there is none.
       if (fallback_done || goal_id() != kNone) break;
       fallback_done = true;
-      connect_goal(meter);
+      connect_goal<Rules>(meter);
     }
     return finish(Status::no_path, "the goal is not reachable from the start");
   }
 
   enum Cap : std::uint8_t { kWorkCap, kMemoryCap };
+
+  /// A local search (or the final weighted A*), counted in the telemetry.
+  SearchOutcome local_search(const SearchSetup& setup, DiagonalRule rule, std::uint32_t source,
+                             std::uint32_t target, std::uint64_t limit, BudgetMeter& meter,
+                             Telemetry& t) {
+    const SearchOutcome out = search_grid(setup, rule, local_, source, target, limit, meter);
+    ++t.local_searches;
+    t.local_expansions += out.expansions;
+    t.local_peak_cells = std::max<std::uint64_t>(t.local_peak_cells, out.generated);
+    return out;
+  }
 
   /// Weighted A* from start to goal with the query's weight, after R* hit its work cap or Γ its
   /// memory cap.
@@ -288,29 +348,16 @@ class RStarPlanner final : public Planner {
     }
     const SearchSetup setup{&grid, costs_, weight_};
     const std::uint32_t source = grid.raw_index(query.start);
-    const SearchOutcome out = with_search_kernel(
-        costs_, weight_, query.diagonal, local_, [&]<DiagonalRule kRule>(auto& open) {
-          return weighted_astar<kRule>(setup, local_, open, source, goal_cell_, UINT64_MAX, meter);
-        });
-    ++t.local_searches;
-    t.local_expansions += out.expansions;
-    t.local_peak_cells = std::max<std::uint64_t>(t.local_peak_cells, out.generated);
+    const SearchOutcome out =
+        local_search(setup, query.diagonal, source, goal_cell_, UINT64_MAX, meter, t);
     switch (out.end) {
-      case SearchEnd::found: {
-        if (!append_cells(grid, local_, source, goal_cell_, result.path, meter)) {
-          result.path.clear();
-          result.status = meter.status();
-          result.message = meter.why();
-          return std::move(result);
+      case SearchEnd::found:
+        if (take_found_path(grid, local_, source, goal_cell_, out.cost, costs_, meter, result)) {
+          result.message = cap == kWorkCap
+                               ? "R* reached its work cap; the path was finished by weighted A*"
+                               : "R* reached its memory cap; the path was finished by weighted A*";
         }
-        result.status = Status::ok;
-        result.message = cap == kWorkCap
-                             ? "R* reached its work cap; the path was finished by weighted A*"
-                             : "R* reached its memory cap; the path was finished by weighted A*";
-        t.cost = costs_.to_units(out.cost);
-        t.length = path_length(result.path);
         return std::move(result);
-      }
       case SearchEnd::budget:
         result.status = meter.status();
         result.message = meter.why();
@@ -324,6 +371,7 @@ class RStarPlanner final : public Planner {
     return std::move(result);
   }
 
+  template <class Rules>
   void connect_goal(BudgetMeter& meter) {
     meter.tick(states_.size() / 8);
     std::uint32_t best = kNone;
@@ -343,8 +391,8 @@ class RStarPlanner final : public Planner {
     t.first_in = static_cast<std::uint32_t>(edges_.size() - 1);
     t.bp = t.first_in;
     t.g = states_[best].g + estimate;
-    if (paper_ && too_costly(t)) t.avoid = true;
-    push(goal);
+    Rules::relabel(t, Relabel::new_predecessor, too_costly(t));
+    push<Rules>(goal);
   }
 
   void begin_query() {
@@ -385,20 +433,23 @@ class RStarPlanner final : public Planner {
     return static_cast<double>(s.g) > weight_ * static_cast<double>(s.h_start);
   }
 
-  bool avoid(const State& s) const {
-    if (paper_) return s.avoid;
-    return (s.bp != kNone && edges_[s.bp].state == EdgeState::failed) || too_costly(s);
+  /// The state of the edge from s's current predecessor (untried when it has none).
+  EdgeState bp_state(const State& s) const {
+    return s.bp == kNone ? EdgeState::untried : edges_[s.bp].state;
   }
 
+  template <class Rules>
   void push(std::uint32_t id) {
     State& s = states_[id];
     ++s.version;
-    open_.push_back({avoid(s), s.g + weigh(s.h, weight_), s.g, id, s.version});
+    open_.push_back({Rules::avoided(s, bp_state(s), too_costly(s)), s.g + weigh(s.h, weight_), s.g,
+                     id, s.version});
     std::push_heap(open_.begin(), open_.end(), Later{});
   }
 
   /// Applies a local search's outcome to the state and puts it back into OPEN. False when the
   /// state has been proved unreachable and dropped.
+  template <class Rules>
   bool reevaluate(std::uint32_t id, const SearchOutcome& out, BudgetMeter& meter) {
     State& s = states_[id];
     Edge& e = edges_[s.bp];
@@ -425,7 +476,7 @@ class RStarPlanner final : public Planner {
       case SearchEnd::exhausted:
         e.state = EdgeState::unreachable;
         s.dead = true;
-        if (!paper_ && !component_known_) learn_component(meter);
+        if (Rules::kLearnsComponent && !component_known_) learn_component(meter);
         return false;
       case SearchEnd::budget:
         break;
@@ -433,18 +484,16 @@ class RStarPlanner final : public Planner {
     const bool reparent =
         e.state != EdgeState::computed ||
         static_cast<double>(states_[e.from].g + e.clow) > weight_ * static_cast<double>(s.h_start);
-    if (reparent) {
-      if (paper_) s.avoid = true;
-      s.bp = best_predecessor(s, meter);
-    }
+    if (reparent) s.bp = best_predecessor<Rules>(s, meter);
     s.g = states_[edges_[s.bp].from].g + edges_[s.bp].clow;
-    push(id);
+    Rules::relabel(s, reparent ? Relabel::reparented : Relabel::kept, too_costly(s));
+    push<Rules>(id);
     return true;
   }
 
-  /// The in-edge minimising g(pred) + estimate. In the tail-safe variant an edge whose limited
-  /// search failed is taken only when no untried or computed edge is left: a state is avoided
-  /// only when all its predecessor edges are.
+  /// The in-edge minimising g(pred) + estimate; with Rules::kFailedEdgesLast an edge whose
+  /// limited search failed is taken only when no untried or computed edge is left.
+  template <class Rules>
   std::uint32_t best_predecessor(const State& s, BudgetMeter& meter) const {
     std::uint32_t best = kNone;
     Cost best_g = kInfiniteCost;
@@ -454,7 +503,7 @@ class RStarPlanner final : public Planner {
       ++walked;
       const Edge& cand = edges_[in];
       if (cand.state == EdgeState::unreachable) continue;
-      const bool failed = !paper_ && cand.state == EdgeState::failed;
+      const bool failed = Rules::kFailedEdgesLast && cand.state == EdgeState::failed;
       const Cost g = states_[cand.from].g + cand.clow;
       if ((best_failed && !failed) || (failed == best_failed && g < best_g)) {
         best_g = g;
@@ -485,6 +534,7 @@ class RStarPlanner final : public Planner {
     return spacing_ == 1 ? v : ((v + spacing_ / 2) / spacing_) * spacing_;
   }
 
+  template <class Rules>
   void expand(std::uint32_t id, Rng& rng, BudgetMeter& meter) {
     states_[id].closed = true;
     const Cell c = states_[id].xy;
@@ -536,13 +586,13 @@ class RStarPlanner final : public Planner {
       const auto eid = static_cast<std::uint32_t>(edges_.size());
       edges_.push_back({id, to, t.first_in, estimate});
       t.first_in = eid;
-      // A fresh edge replaces a better one whose limited search failed (tail-safe variant).
-      const bool supersedes = !paper_ && t.bp != kNone && edges_[t.bp].state == EdgeState::failed;
+      // With Rules::kFailedEdgesLast a fresh edge replaces a better one whose search failed.
+      const bool supersedes = Rules::kFailedEdgesLast && bp_state(t) == EdgeState::failed;
       if (t.bp == kNone || g + estimate < t.g || supersedes) {
         t.bp = eid;
         t.g = g + estimate;
-        if (paper_ && too_costly(t)) t.avoid = true;
-        push(to);
+        Rules::relabel(t, Relabel::new_predecessor, too_costly(t));
+        push<Rules>(to);
       }
     }
   }
@@ -562,8 +612,7 @@ class RStarPlanner final : public Planner {
       // Past the deadline the path is still finished: it is at most Γ's cap, a few milliseconds.
       meter.tick(e.path_size / 16);
     }
-    result.telemetry.cost = costs_.to_units(cost);
-    result.telemetry.length = path_length(result.path);
+    set_found(result, costs_, cost);
   }
 
   std::size_t graph_bytes() const {
@@ -594,7 +643,6 @@ class RStarPlanner final : public Planner {
   CostModel costs_;
   ResolvedRStarParams params_;
   double weight_ = 3.0;
-  bool paper_ = false;
   std::int32_t spacing_ = 1;
   Cell start_xy_;
   Cell goal_xy_;

@@ -23,7 +23,9 @@ std::string_view to_string(Algorithm a);
 /// Throws std::invalid_argument for anything but "astar", "wastar", "rstar".
 Algorithm parse_algorithm(std::string_view s);
 
-/// Which R*. Both are R*; they differ only where the published algorithm lets the tail grow.
+/// Which R*. Both are R*; they differ only where the published algorithm lets the tail grow. The
+/// complete list of their differences is one place: the policies PaperRules and TailSafeRules in
+/// core/src/rstar.cpp, over the one search both run.
 enum class RStarVariant : std::uint8_t {
   /// As Likhachev & Stentz publish it: AVOID is a flag on the state. Kept so that experiments
   /// reproduce the papers; its worst runs are hundreds of times its median.
