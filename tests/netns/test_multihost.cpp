@@ -48,7 +48,7 @@ std::map<std::string, json> await_servers(Hosts& hosts, const std::string& host,
         by_id[s.value("server_id", "")] = s;
     }
     if (pred(by_id)) return by_id;
-    std::this_thread::sleep_for(200ms);
+    std::this_thread::sleep_for(200ms);  // the poll interval of the wait, deciding nothing
   }
   return by_id;
 }
@@ -134,22 +134,20 @@ TEST(MultiHost, ServersInTwoHostsServeAClientInAThirdAndSurviveLosingOne) {
               both.report["servers"].dump().c_str());
 
   // Both servers served across the bridge (their own counters, published in their status every
-  // 200 ms): wait until together they count every request, and two reads 1 s apart agree.
+  // 200 ms): wait until together they count every request and both are idle (nothing queued or
+  // running, so a second copy of a request still on its way through one would show: the counts
+  // are final).
   const auto served = [&](const std::map<std::string, json>& s, const std::string& id) {
     return s.count(id) ? s.at(id).value("served", std::int64_t{0}) : std::int64_t{0};
   };
-  std::pair<std::int64_t, std::int64_t> last{-1, -1};
-  for (auto until = std::chrono::steady_clock::now() + kPatience;
-       std::chrono::steady_clock::now() < until;) {
-    seen = await_servers(hosts, "c", [&](const auto& s) {
-      return served(s, id_a) > 0 && served(s, id_b) > 0 &&
-             served(s, id_a) + served(s, id_b) >= kRequests + 1;
-    });
-    const std::pair now{served(seen, id_a), served(seen, id_b)};
-    if (now == last) break;
-    last = now;
-    std::this_thread::sleep_for(1s);
-  }
+  const auto idle = [&](const std::map<std::string, json>& s, const std::string& id) {
+    return s.count(id) && s.at(id).value("queue_depth", -1) == 0 &&
+           s.at(id).value("in_flight", -1) == 0;
+  };
+  seen = await_servers(hosts, "c", [&](const auto& s) {
+    return served(s, id_a) > 0 && served(s, id_b) > 0 &&
+           served(s, id_a) + served(s, id_b) >= kRequests + 1 && idle(s, id_a) && idle(s, id_b);
+  });
   const std::int64_t served_a = seen[id_a].value("served", std::int64_t{0});
   const std::int64_t served_b = seen[id_b].value("served", std::int64_t{0});
   EXPECT_GT(served_a, 0);

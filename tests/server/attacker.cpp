@@ -108,7 +108,7 @@ bool find_victim(dds_entity_t participant, const std::string& partition,
     }
     if (n > 0) dds_return_loan(reader, samples, n);
     if (found) return true;
-    std::this_thread::sleep_for(10ms);
+    std::this_thread::sleep_for(10ms);  // the poll interval of the wait
   }
   return false;
 }
@@ -136,7 +136,7 @@ void wait_matched(dds_entity_t writer) {
   while (Clock::now() < deadline) {
     if (dds_get_publication_matched_status(writer, &st) == DDS_RETCODE_OK && st.current_count > 0)
       return;
-    std::this_thread::sleep_for(10ms);
+    std::this_thread::sleep_for(10ms);  // the poll interval of the wait
   }
   fail("no server matched the writer");
 }
@@ -179,7 +179,7 @@ std::map<int, int> take_own_replies(dds_entity_t reader, const std::uint8_t (&se
     if (n > 0) {
       dds_return_loan(reader, samples, n);
     } else {
-      std::this_thread::sleep_for(5ms);
+      std::this_thread::sleep_for(5ms);  // the poll interval of the wait
     }
   }
   return by_status;
@@ -236,7 +236,7 @@ int impersonate_or_cancel(const Args& a, dds_entity_t participant) {
   while (Clock::now() < deadline &&
          (dds_get_subscription_matched_status(replies, &sm) != DDS_RETCODE_OK ||
           sm.current_count == 0))
-    std::this_thread::sleep_for(10ms);
+    std::this_thread::sleep_for(10ms);  // the poll interval of the wait
 
   int want = 0;
   if (a.mode == "impersonate") {
@@ -270,7 +270,7 @@ int impersonate_or_cancel(const Args& a, dds_entity_t participant) {
         ++want;
       }
       ++rounds;
-      std::this_thread::sleep_for(20ms);
+      std::this_thread::sleep_for(20ms);  // the attack's pace, deciding nothing
     } while (Clock::now() < until);
     std::cout << "rounds=" << rounds << "\n";
   }
@@ -305,6 +305,7 @@ int maps(const Args& a, dds_entity_t participant) {
     publish("junk-" + std::to_string(i), 1);
   if (dds_wait_for_acks(writer, DDS_SECS(60)) != DDS_RETCODE_OK) fail("maps not acknowledged");
   std::cout << "published=" << (a.count + 1) << std::endl;
+  // Alive (its maps held) for as long as the test asked: the attack's length, deciding nothing.
   std::this_thread::sleep_for(std::chrono::seconds(a.seconds));
   return 0;
 }

@@ -71,14 +71,18 @@ int run(std::uint32_t domain, const std::string& partition, std::chrono::duratio
       if (e.code() != wire::dds::Error::kTimeout) throw;  // pushed back: the same id again
     }
   }
+  std::printf("flooded\n");  // the test waits for this line before A takes again
+  std::fflush(stdout);
   // Until every request is answered, or no reply has come for `patience` since the flood ended
   // (a server that shed some never answers them), or four times that in all.
   const auto flood_end = Clock::now();
   const auto give_up = flood_end + 4 * patience;
   while (taker.answered() < written && Clock::now() < give_up &&
          Clock::now() - std::max(flood_end, taker.last_reply()) < patience)
-    std::this_thread::sleep_for(10ms);
-  std::this_thread::sleep_for(500ms);  // a second copy of a reply would arrive by now
+    std::this_thread::sleep_for(10ms);  // the poll interval of the wait
+  // A quiet window for what must not come (a second copy of a reply): no condition marks the
+  // absence of a duplicate, so the window only bounds how late one is still caught.
+  std::this_thread::sleep_for(500ms);
   const rstar::server::test::ReplyTally tally = taker.finish();
   std::size_t first_unanswered = 0;  // 0: none
   for (std::size_t id = 1; id <= written && first_unanswered == 0; ++id)

@@ -212,13 +212,13 @@ TEST(Flood, EveryHostileRequestIsRefusedWhileAWellBehavedClientIsServedAndMemory
     if (i == warm_up) {
       // Memory after the first tenth, once every allocator pool has grown to its working size.
       while (replied.load() < warm_up && Clock::now() - t0 < kPatience * 4)
-        std::this_thread::sleep_for(5ms);
+        std::this_thread::sleep_for(5ms);  // the poll interval of the wait
       rss_warm = rss_kb(server.pid());
     }
   }
   const auto deadline = Clock::now() + kPatience * 4;
   while (replied.load() < total && Clock::now() < deadline)
-    std::this_thread::sleep_for(10ms);
+    std::this_thread::sleep_for(10ms);  // the poll interval of the wait
   const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   const long rss_end = rss_kb(server.pid());
   done = true;
@@ -306,6 +306,17 @@ std::size_t write_until_pushed_back(test::RawClient& a) {
   return written;
 }
 
+/// True once `child` has printed `line` (a line of its own), false if it has not within
+/// kPatience.
+bool await_line(const ChildProcess& child, const std::string& line) {
+  const auto start = Clock::now();
+  while (child.started() && child.out().find(line + "\n") == std::string::npos) {
+    if (Clock::now() - start >= kPatience) return false;
+    std::this_thread::sleep_for(10ms);  // the poll interval of the wait
+  }
+  return child.started();
+}
+
 /// Client B: flood_peer, its own process, flooding for `seconds` and then waiting up to
 /// `patience` for its replies. Returns once it has written 300 requests (it has matched the
 /// server and its requests pile up behind A's replies), or has not within kPatience.
@@ -316,10 +327,7 @@ ChildProcess start_flood_peer(std::uint32_t domain, const std::string& partition
                       .stdout_to = std::filesystem::path(testing::TempDir()) /
                                    ("flood_peer." + std::to_string(::getpid()) + "." +
                                     std::to_string(domain) + ".out")});
-  const auto start = Clock::now();
-  while (flood.started() && flood.out().find("flooding") == std::string::npos &&
-         Clock::now() - start < kPatience)
-    std::this_thread::sleep_for(10ms);
+  await_line(flood, "flooding");
   return flood;
 }
 
@@ -342,7 +350,9 @@ Drained take_until_answered(test::RawClient& a, std::size_t written) {
   const auto taking = Clock::now();
   test::ReplyTaker taker(a, StatusCode::unknown_map, written, kWarmUpId);
   while (taker.answered() < written && Clock::now() - taking < kPatience)
-    std::this_thread::sleep_for(5ms);
+    std::this_thread::sleep_for(5ms);  // the poll interval of the wait
+  // A quiet window for what must not come (a second copy of a reply): no condition marks the
+  // absence of a duplicate, so the window only bounds how late one is still caught.
   std::this_thread::sleep_for(500ms);
   const double seconds = std::chrono::duration<double>(taker.last_reply() - taking).count();
   return {taker.finish(), seconds};
@@ -379,7 +389,8 @@ TEST(Flood, AClientThatStopsTakingItsRepliesDoesNotWedgeTheServer) {
   ChildProcess flood = start_flood_peer(kStallDomain, partition, 3, kPatience);
   ASSERT_TRUE(flood.started()) << flood.error();
   ASSERT_NE(flood.out().find("flooding"), std::string::npos) << "the second client did not flood";
-  std::this_thread::sleep_for(3s);  // the rest of its 3 s
+  // A stays stalled until B has flooded its 3 s (its line "flooded").
+  ASSERT_TRUE(await_line(flood, "flooded")) << "the second client never finished flooding";
 
   // A takes again: every request it wrote is answered, once.
   const Drained a = take_until_answered(stalled, written);
@@ -429,7 +440,7 @@ TEST(Flood, PastItsLimitOfHeldRepliesTheServerShedsCountsAndRecovers) {
   ChildProcess flood = start_flood_peer(kShedDomain, partition, 3, 8s);
   ASSERT_TRUE(flood.started()) << flood.error();
   ASSERT_NE(flood.out().find("flooding"), std::string::npos) << "the second client did not flood";
-  std::this_thread::sleep_for(3s);
+  ASSERT_TRUE(await_line(flood, "flooded")) << "the second client never finished flooding";
 
   // A takes again, from now to the end (its requests written after the limit was reached were
   // shed too), so that its reader never fills and holds up this process's receive thread.

@@ -184,7 +184,7 @@ class RawRequestWriter {
       if (dds_takecdr(r.handle(), &got, 1, &info, 0) == 1) {
         type_ = got;
       } else {
-        std::this_thread::sleep_for(1ms);
+        std::this_thread::sleep_for(1ms);  // the poll interval of the wait
       }
     }
   }

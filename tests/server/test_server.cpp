@@ -451,7 +451,9 @@ TEST(Server, RepliesWaitForAClientThatFallsBehindRatherThanGetLost) {
     r.start = {-1, 0};
     h.client.send(r);
   }
-  // Not reading for 3 s: three times the writer's blocking time.
+  // Not reading for 3 s: three times the writer's blocking time. The length of the stall is the
+  // scenario, not a decision (every reply, once, is what is judged); the server counts no reply
+  // write that timed out and was tried again, so nothing shows when one has.
   std::this_thread::sleep_for(3s);
   ASSERT_TRUE(h.client.await_replies(kRequests));
   const auto counts = h.client.reply_counts();

@@ -130,7 +130,7 @@ struct Trust : ::testing::Test {
     while (std::chrono::steady_clock::now() < deadline) {
       for (const client::ServerInfo& s : robot_->servers())
         if (done(s)) return s;
-      std::this_thread::sleep_for(20ms);
+      std::this_thread::sleep_for(20ms);  // the poll interval of the wait
     }
     ADD_FAILURE() << "the server's status never showed what was waited for";
     return std::nullopt;
@@ -400,7 +400,7 @@ TEST(Bounded, TheExhaustingRequestOfTheIssueEndsByItsTimeoutAndLeavesNoMemoryBeh
   long after_kb = rstar::test::rss_kb(server.pid());
   const auto deadline = std::chrono::steady_clock::now() + 1s;
   while (after_kb > before_kb + 64 * 1024 && std::chrono::steady_clock::now() < deadline) {
-    std::this_thread::sleep_for(10ms);
+    std::this_thread::sleep_for(10ms);  // the poll interval of the wait
     after_kb = rstar::test::rss_kb(server.pid());
   }
   std::printf(

@@ -178,6 +178,8 @@ TEST(JobBoard, IsBoundedAndRefusesDuplicates) {
 TEST(JobBoard, AnIdleSpinEndsOnAPushAndOnClose) {
   JobBoard board(4, std::chrono::seconds(60));
   auto first = std::async(std::launch::async, [&] { return board.pop(); });
+  // Pacing, not a decision: the board shows no "a pop is spinning" to wait on; a pop that has not
+  // started yet when the push comes sees it anyway, and the test passes as it should.
   std::this_thread::sleep_for(std::chrono::milliseconds(20));  // let it start spinning
   board.pause(true);
   board.push(job(1, 1));
@@ -191,7 +193,7 @@ TEST(JobBoard, AnIdleSpinEndsOnAPushAndOnClose) {
   board.finish(*j);
 
   auto second = std::async(std::launch::async, [&] { return board.pop(); });
-  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));  // pacing, as above
   EXPECT_TRUE(board.close().empty());
   ASSERT_EQ(second.wait_for(std::chrono::seconds(20)), std::future_status::ready);
   EXPECT_EQ(second.get(), nullptr);
