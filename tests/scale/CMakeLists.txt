@@ -1,5 +1,6 @@
 # Scale-out: several real rstar-server processes on loopback, rstar::client choosing among them,
-# failover after kill -9, and a killed client leaving nothing behind. Domains 228, 213, 176..179.
+# failover after kill -9 (and its lost / server_lost ends), and a killed client leaving nothing
+# behind. Domains 228, 213, 176..179, 189, 190.
 rstar_add_test(scale_test test_scale.cpp ../wire/tsan_suppressions.cpp HEAVY
   LIBS rstar::client rstar_cli Threads::Threads)
 add_dependencies(scale_test rstar-server rstar-client)

@@ -1,9 +1,11 @@
 // Scale-out over DDS with real rstar-server processes on loopback: each request planned once
 // across two or three servers, the common partition with one server, duplicates, kill -9 of a
 // server during a load run (failover, every request accounted for, a restarted server rejoins),
-// a killed client leaving nothing behind, and wait_for_maps waiting for every server. Domains 228,
-// 213 and 176..179 (232, also assigned, is unusable with the loopback configuration: its ports pass
-// 65535 from participant index 63).
+// what a request outstanding on a killed server ends with (lost when its deadline comes first,
+// server_lost when no other server is live), a killed client leaving nothing behind, and
+// wait_for_maps waiting for every server. Domains 228, 213, 176..179, 189 and 190 (232, also
+// assigned, is unusable with the loopback configuration: its ports pass 65535 from participant
+// index 63).
 
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -46,7 +48,7 @@ bool eventually(const std::function<bool()>& condition) {
   const auto deadline = Clock::now() + kPatience;
   while (!condition()) {
     if (Clock::now() >= deadline) return false;
-    std::this_thread::sleep_for(5ms);
+    std::this_thread::sleep_for(5ms);  // the poll interval of the wait, deciding nothing
   }
   return true;
 }
@@ -176,20 +178,19 @@ void every_request_planned_once(std::uint32_t domain, std::size_t servers) {
     EXPECT_GT(answered_by[id], 0u) << "every server takes work";
   }
   // The servers' own counts: the sum of served equals the requests (nothing planned twice).
-  std::uint64_t served = 0;
+  // Read once every server is idle (nothing queued or running): a second copy of a request still
+  // on its way through a server would show there, so the counts are final.
+  std::uint64_t served = 0, duplicates = 0;
   ASSERT_TRUE(eventually([&] {
-    served = 0;
-    for (const auto& [id, s] : await_servers(*clients[0], servers))
+    served = duplicates = 0;
+    bool idle = true;
+    for (const auto& [id, s] : await_servers(*clients[0], servers)) {
       served += s.served;
-    return served >= kClients * kPerClient;
+      duplicates += s.duplicates;
+      idle = idle && s.queue_depth == 0 && s.in_flight == 0;
+    }
+    return idle && served >= kClients * kPerClient;
   }));
-  std::this_thread::sleep_for(200ms);  // a few more statuses: a double plan would show now
-  served = 0;
-  std::uint64_t duplicates = 0;
-  for (const auto& [id, s] : await_servers(*clients[0], servers)) {
-    served += s.served;
-    duplicates += s.duplicates;
-  }
   EXPECT_EQ(served, kClients * kPerClient);
   EXPECT_EQ(duplicates, 0u);
   for (const auto& client : clients)
@@ -373,6 +374,147 @@ TEST(Scale, KillNineOfAServerDuringALoadRunFailsOverAndARestartedServerRejoins) 
   (void)first_failover_us;
 }
 
+/// A request that keeps a worker busy for a second or so in release (A* around a wall down the
+/// middle of an open 4000² grid, through a gap at the far end: 2000² took 0.3 s), which the
+/// server never ends itself.
+Request blocking_request() {
+  constexpr int kSide = 4000;
+  core::Grid grid(kSide, kSide);
+  for (int y = 0; y < kSide - 1; ++y)
+    grid.set_blocked({kSide / 2, y}, true);
+  Request r;
+  r.grid = std::move(grid);
+  r.query.start = {kSide / 2 - 50, 8};
+  r.query.goal = {kSide / 2 + 50, 8};
+  r.query.algorithm = core::Algorithm::astar;
+  r.planning_timeout = kWait;
+  return r;
+}
+
+/// A small request the server never ends itself, to queue behind a blocking one.
+Request queued_request() {
+  Request r = testbed_request(task(51));
+  r.planning_timeout = kWait;
+  return r;
+}
+
+/// The status of server `id` once `done` holds for it (false after kPatience).
+bool status_shows(Client& client, const std::string& id,
+                  const std::function<bool(const ServerInfo&)>& done) {
+  return eventually([&] {
+    for (const ServerInfo& s : client.servers())
+      if (s.id == id && done(s)) return true;
+    return false;
+  });
+}
+
+std::size_t count_status(const std::vector<Result>& results, Status status) {
+  return static_cast<std::size_t>(std::count_if(
+      results.begin(), results.end(), [&](const Result& r) { return r.status == status; }));
+}
+
+// The claim (README, Scale-out and Limits): a request outstanding on a server that goes away is
+// re-sent elsewhere while its deadline allows, "else it ends server_lost". Measured: a request
+// whose wait ends before the loss is noticed (b's status liveliness lapses 3 s after its last
+// status; its participant lease is Cyclone's default 10 s here) reaches its deadline first and
+// ends `lost` ("no reply within"), as any unanswered request does, although a is live; it is
+// never re-sent and never `server_lost`. A request with a long wait outstanding on b at the same
+// kill is re-sent to a and answered there.
+TEST(Scale, ARequestWhoseDeadlineComesBeforeTheFailoverEndsLostNotResent) {
+  constexpr std::uint32_t kDomain = 189;
+  const std::string partition = unique_partition();
+  const std::string a = server_id("short-a"), b = server_id("short-b");
+  auto server_a = start_server(kDomain, partition, a);
+  auto server_b = start_server(kDomain, partition, b);
+  Client client(options_for(kDomain, partition));
+  ASSERT_TRUE(client.wait_for_server(kWait));
+  ASSERT_EQ(await_servers(client, 2).size(), 2u);
+  ASSERT_TRUE(each_serves(client, {a, b}));
+
+  // One blocking request on each server (the client sends to the least loaded), long waits.
+  std::vector<std::future<Result>> blockers;
+  for (int i = 0; i < 2; ++i)
+    blockers.push_back(client.plan_async(blocking_request(), kWait));
+  for (const std::string& id : {a, b})
+    ASSERT_TRUE(status_shows(client, id, [](const ServerInfo& s) { return s.in_flight == 1; }))
+        << id << " is not planning a blocking request";
+  // Then short waits, queued behind them on both; b is killed once two are queued there.
+  constexpr auto kShortWait = 2000ms;
+  const auto submitted = Clock::now();
+  std::vector<std::future<Result>> shorts;
+  for (int i = 0; i < 4; ++i)
+    shorts.push_back(client.plan_async(queued_request(), kShortWait));
+  ASSERT_TRUE(status_shows(client, b, [](const ServerInfo& s) { return s.queue_depth >= 2; }));
+  server_b->kill();
+  const auto killed_at = Clock::now();
+  ASSERT_LT(killed_at - submitted, kShortWait) << "b was killed after the short waits had ended";
+
+  std::vector<Result> short_results;
+  for (auto& f : shorts)
+    short_results.push_back(f.get());
+  // Those queued on b at the kill end lost; a may answer its own once its blocking one is done.
+  for (const Result& r : short_results) {
+    SCOPED_TRACE(r.request_id);
+    std::cout << "short wait: " << to_string(r.status) << " from '" << r.server_id << "' "
+              << r.message << "\n";
+    EXPECT_EQ(r.failovers, 0u) << "re-sent although its deadline had passed";
+    if (r.status == Status::lost) {
+      EXPECT_GE(r.latency, kShortWait) << "ended before its deadline";
+    } else {
+      EXPECT_EQ(r.status, Status::ok) << r.message;
+      EXPECT_EQ(r.server_id, a) << "b answered after it was killed";
+    }
+  }
+  EXPECT_GE(count_status(short_results, Status::lost), 2u) << "the two queued on b, at least";
+  EXPECT_EQ(count_status(short_results, Status::server_lost), 0u);
+  // The blocking requests: a's answered by a, b's re-sent to a and answered there.
+  std::size_t failed_over = 0;
+  for (auto& f : blockers) {
+    const Result r = f.get();
+    std::cout << "blocking request: " << to_string(r.status) << " from " << r.server_id << " after "
+              << r.failovers << " failovers, planned in " << r.telemetry.time_us / 1000 << " ms\n";
+    EXPECT_EQ(r.status, Status::ok) << r.message;
+    EXPECT_EQ(r.server_id, a);
+    failed_over += r.failovers;
+  }
+  EXPECT_EQ(failed_over, 1u) << "b's blocking request, once";
+  EXPECT_EQ(client.pending(), 0u);
+}
+
+// server_lost is what a request outstanding on a server that goes away ends with when its
+// deadline is still ahead and no other live server can take it: with one server, the requests
+// it held end server_lost once its loss is noticed (within its 2 s lease or the 3 s status
+// liveliness), long before their 60 s wait.
+TEST(Scale, RequestsOutstandingOnTheOnlyServerWhenItDiesEndServerLost) {
+  constexpr std::uint32_t kDomain = 190;
+  const std::string partition = unique_partition();
+  const std::string b = server_id("only-b");
+  auto server_b = start_server(kDomain, partition, b, 1, {kShortLease});
+  Client client(options_for(kDomain, partition));
+  ASSERT_TRUE(client.wait_for_server(kWait));
+  ASSERT_TRUE(each_serves(client, {b}));
+
+  std::vector<std::future<Result>> futures;
+  futures.push_back(client.plan_async(blocking_request(), kWait));
+  for (int i = 0; i < 2; ++i)
+    futures.push_back(client.plan_async(queued_request(), kWait));
+  ASSERT_TRUE(status_shows(
+      client, b, [](const ServerInfo& s) { return s.in_flight == 1 && s.queue_depth == 2; }));
+  server_b->kill();
+  const auto killed_at = Clock::now();
+  for (auto& f : futures) {
+    const Result r = f.get();
+    SCOPED_TRACE(r.request_id);
+    EXPECT_EQ(r.status, Status::server_lost) << r.message;
+    EXPECT_LT(r.latency, kWait / 2) << "it waited out its deadline instead";
+  }
+  std::cout
+      << "ended server_lost "
+      << std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - killed_at).count()
+      << " ms after the kill\n";
+  EXPECT_EQ(client.pending(), 0u);
+}
+
 TEST(Scale, AClientKilledMidRunLeavesNothingBehindOnTheServer) {
   constexpr std::uint32_t kDomain = 179;
   const std::string partition = unique_partition();
@@ -436,7 +578,7 @@ TEST(Scale, AClientKilledMidRunLeavesNothingBehindOnTheServer) {
       if (last && last->queue_depth == 0 && last->in_flight == 0 && last->clients == 0) {
         return true;
       }
-      std::this_thread::sleep_for(20ms);
+      std::this_thread::sleep_for(20ms);  // the poll interval of the wait
     }
     return false;
   }();
