@@ -1,8 +1,12 @@
 // Large inline grids over a faulty link: host c (the client) sits behind a link with delay and
 // loss (netem where the kernel has it, else the user-space LinkEmulator), host a runs the server.
 // Every request must be answered ok (the request and reply topics are reliable: a lost fragment is
-// repaired, never a lost request). The figures — end-to-end p50/p99 and throughput on a plain
-// link, with delay only and with delay and loss — are printed, never judged.
+// repaired, never a lost request). What is judged beside that, as lower bounds that cannot
+// flake: with a delay D each way every round trip crosses c's link twice, so no request's end to
+// end time is under 2 D (the load report's p50 is clamped to its exact minimum, so p50 >= 2 D
+// holds whenever the minimum does); with loss the link dropped frames both ways (the emulator's
+// counters) and every request was still answered ok. The figures — end-to-end p50/p99 and
+// throughput on a plain link, with delay only and with delay and loss — are printed.
 //
 // RSTAR_NETFAULTS_REQUESTS sets the 501x501 requests per condition (default 12);
 // RSTAR_NETFAULTS_GENERAL and RSTAR_NETFAULTS_INTERNAL add XML to the hosts' Cyclone
@@ -11,6 +15,7 @@
 #include <gtest/gtest.h>
 #include <signal.h>
 
+#include <chrono>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -135,6 +140,10 @@ TEST(NetFaults, LargeInlineGridsArriveUnderDelayAndLoss) {
       const Figures f = run_load(hosts, side, count, in_flight);
       EXPECT_TRUE(f.all_ok) << c.name << ", " << side << "x" << side << ": " << f.failure
                             << "\nserver: " << server->err();
+      // The request crosses c's link once and its reply once, each delayed by D.
+      const double floor_ms = 2 * std::chrono::duration<double, std::milli>(c.faults.delay).count();
+      EXPECT_GE(f.p50_ms, floor_ms) << c.name << ", " << side << "x" << side
+                                    << ": a round trip shorter than the link's delay both ways";
       std::printf("%-28s %-14s %5d %10.1f %10.1f %10.1f %9.2f %9.2f\n", c.name,
                   (std::to_string(side) + "x" + std::to_string(side)).c_str(), count, f.p50_ms,
                   f.p99_ms, f.max_ms, f.per_s, f.mb_per_s);
@@ -150,6 +159,10 @@ TEST(NetFaults, LargeInlineGridsArriveUnderDelayAndLoss) {
         static_cast<unsigned long long>(up.overflow), static_cast<unsigned long long>(down.frames),
         static_cast<unsigned long long>(down.dropped),
         static_cast<unsigned long long>(down.overflow));
+    // Only the last condition loses frames: the loss was applied, each way, and every request
+    // (checked above) was answered ok regardless.
+    EXPECT_GT(up.dropped, 0u) << "c's link dropped nothing on the way out";
+    EXPECT_GT(down.dropped, 0u) << "c's link dropped nothing on the way in";
   }
   server->signal(SIGTERM);
   EXPECT_EQ(server->wait_exit(kPatience), 0) << server->err();
