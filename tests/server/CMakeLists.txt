@@ -39,10 +39,11 @@ endif()
 
 # A request acts only for its sender (issue 14): attacks by a separate attacker process
 # (attacker.cpp: the generated C types and Cyclone's C API) on a server in the test's process
-# (domains 180..185).
+# (domains 180..185). HEAVY: the exhausting request plans a 4096² grid for 3 s and its RSS is
+# judged a second after, the budget test queues 1000² inline grids, the attackers flood.
 add_executable(trust_attacker attacker.cpp ../wire/tsan_suppressions.cpp)
 target_link_libraries(trust_attacker PRIVATE rstar_build_flags rstar_wire_internal)
-rstar_add_test(server_trust_test test_trust.cpp ../wire/tsan_suppressions.cpp
+rstar_add_test(server_trust_test test_trust.cpp ../wire/tsan_suppressions.cpp HEAVY
   LIBS rstar::server rstar::client rstar::wire Threads::Threads)
 add_dependencies(server_trust_test trust_attacker rstar-server)
 target_compile_definitions(server_trust_test PRIVATE RSTAR_ATTACKER="$<TARGET_FILE:trust_attacker>"
