@@ -374,11 +374,11 @@ TEST(Scale, KillNineOfAServerDuringALoadRunFailsOverAndARestartedServerRejoins) 
   (void)first_failover_us;
 }
 
-/// A request that keeps a worker busy for a second or so in release (A* around a wall down the
-/// middle of an open 4000² grid, through a gap at the far end: 2000² took 0.3 s), which the
-/// server never ends itself.
+/// A request that keeps a worker busy for a second in release (A* around a wall down the middle
+/// of an open 3000² grid, through a gap at the far end: 1.0-1.3 s here), which the server never
+/// ends itself.
 Request blocking_request() {
-  constexpr int kSide = 4000;
+  constexpr int kSide = 3000;
   core::Grid grid(kSide, kSide);
   for (int y = 0; y < kSide - 1; ++y)
     grid.set_blocked({kSide / 2, y}, true);
@@ -431,20 +431,29 @@ TEST(Scale, ARequestWhoseDeadlineComesBeforeTheFailoverEndsLostNotResent) {
   ASSERT_EQ(await_servers(client, 2).size(), 2u);
   ASSERT_TRUE(each_serves(client, {a, b}));
 
-  // One blocking request on each server (the client sends to the least loaded), long waits.
+  // Two blocking requests on each server (the client sends to the least loaded), long waits:
+  // once each shows one planning and one queued, its worker is busy for a whole blocking plan
+  // at least, whatever the first one's progress.
   std::vector<std::future<Result>> blockers;
-  for (int i = 0; i < 2; ++i)
-    blockers.push_back(client.plan_async(blocking_request(), kWait));
+  for (int i = 0; i < 4; ++i)
+    blockers.push_back(client.plan_async(blocking_request(), 2 * kWait));
   for (const std::string& id : {a, b})
-    ASSERT_TRUE(status_shows(client, id, [](const ServerInfo& s) { return s.in_flight == 1; }))
-        << id << " is not planning a blocking request";
+    ASSERT_TRUE(status_shows(
+        client, id, [](const ServerInfo& s) { return s.in_flight == 1 && s.queue_depth == 1; }))
+        << id << " does not hold two blocking requests";
   // Then short waits, queued behind them on both; b is killed once two are queued there.
   constexpr auto kShortWait = 2000ms;
   const auto submitted = Clock::now();
   std::vector<std::future<Result>> shorts;
-  for (int i = 0; i < 4; ++i)
+  for (int i = 0; i < 6; ++i)
     shorts.push_back(client.plan_async(queued_request(), kShortWait));
-  ASSERT_TRUE(status_shows(client, b, [](const ServerInfo& s) { return s.queue_depth >= 2; }));
+  ServerInfo seen;
+  ASSERT_TRUE(status_shows(client, b,
+                           [&](const ServerInfo& s) {
+                             seen = s;
+                             return s.queue_depth >= 3;
+                           }))
+      << "b: " << seen.in_flight << " planning, " << seen.queue_depth << " queued";
   server_b->kill();
   const auto killed_at = Clock::now();
   ASSERT_LT(killed_at - submitted, kShortWait) << "b was killed after the short waits had ended";
@@ -477,7 +486,7 @@ TEST(Scale, ARequestWhoseDeadlineComesBeforeTheFailoverEndsLostNotResent) {
     EXPECT_EQ(r.server_id, a);
     failed_over += r.failovers;
   }
-  EXPECT_EQ(failed_over, 1u) << "b's blocking request, once";
+  EXPECT_EQ(failed_over, 2u) << "b's two blocking requests, once each";
   EXPECT_EQ(client.pending(), 0u);
 }
 
