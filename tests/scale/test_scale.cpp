@@ -574,32 +574,42 @@ TEST(Scale, AClientKilledMidRunLeavesNothingBehindOnTheServer) {
   })) << "the load client's work never queued up";
   load.kill();
   const auto killed_at = Clock::now();
-  // The claim (README, Tests): forgotten about 2 s later, the lease (2 s) and the next status
-  // (50 ms) after the kill. It is judged against the lease plus 1.5 s for the lease check, the
-  // status and the observer's read; the wait goes on to 22 s so that a failure says how late.
+  // The claim (README, The server): a killed client is forgotten at the next status once its lease
+  // (2 s here) runs out: its queue dropped (abandoned), its running request left to finish. The
+  // forgetting is judged against the lease plus 1.5 s for the lease check, the 50 ms status and
+  // the observer's read. The running request (A* across 3001²) then ends in its own time, which a
+  // sanitizer stretches 3-15x: it is waited for, not timed. Both waits go on to 22 s so that a
+  // failure says how late.
   const auto lease = 2s;
   const auto bound = lease + 1500ms;
   const auto margin = lease + 20s;
   std::optional<ServerInfo> last;
-  const bool clean = [&] {
+  const auto wait_for = [&](const std::function<bool(const ServerInfo&)>& done) {
     while (Clock::now() - killed_at < margin) {
       last = status();
-      if (last && last->queue_depth == 0 && last->in_flight == 0 && last->clients == 0) {
-        return true;
-      }
+      if (last && done(*last)) return true;
       std::this_thread::sleep_for(20ms);  // the poll interval of the wait
     }
     return false;
-  }();
+  };
+  const auto since_kill = [&] {
+    return std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - killed_at);
+  };
+  const bool forgotten =
+      wait_for([](const ServerInfo& s) { return s.queue_depth == 0 && s.abandoned > 0; });
+  const auto took = since_kill();
   ASSERT_TRUE(last.has_value());
+  EXPECT_TRUE(forgotten) << "queue " << last->queue_depth << ", abandoned " << last->abandoned;
+  EXPECT_LE(took, bound) << "the killed client was forgotten " << took.count()
+                         << " ms after the kill, not within its 2 s lease and a status";
+  const bool clean = wait_for(
+      [](const ServerInfo& s) { return s.queue_depth == 0 && s.in_flight == 0 && s.clients == 0; });
+  const auto finished = since_kill();
   EXPECT_TRUE(clean) << "queue " << last->queue_depth << ", in flight " << last->in_flight
                      << ", clients " << last->clients;
   EXPECT_GT(last->abandoned, 0u) << "queued work was dropped, not planned for nobody";
-  const auto took = std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - killed_at);
-  EXPECT_LE(took, bound) << "the killed client was forgotten " << took.count()
-                         << " ms after the kill, not within its 2 s lease and a status";
-  std::cout << "killed client forgotten after " << took.count() << " ms; " << last->abandoned
-            << " queued requests dropped\n";
+  std::cout << "killed client forgotten after " << took.count() << " ms (" << last->abandoned
+            << " queued requests dropped); nothing in flight after " << finished.count() << " ms\n";
 }
 
 }  // namespace
