@@ -8,3 +8,6 @@ target_compile_definitions(scale_test PRIVATE
   RSTAR_SERVER_BINARY="$<TARGET_FILE:rstar-server>"
   RSTAR_CLIENT_BINARY="$<TARGET_FILE:rstar-client>"
   RSTAR_SHORT_LEASE_CONFIG="${PROJECT_SOURCE_DIR}/tests/scale/cyclonedds-short-lease.xml")
+if(RSTAR_SANITIZE)
+  target_compile_definitions(scale_test PRIVATE RSTAR_SANITIZED)
+endif()

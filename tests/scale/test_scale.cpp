@@ -376,9 +376,14 @@ TEST(Scale, KillNineOfAServerDuringALoadRunFailsOverAndARestartedServerRejoins) 
 
 /// A request that keeps a worker busy for a second in release (A* around a wall down the middle
 /// of an open 3000² grid, through a gap at the far end: 1.0-1.3 s here), which the server never
-/// ends itself.
+/// ends itself. Under a sanitizer (3-15x slower) a quarter of the cells, so that four in a row
+/// still fit one planning budget.
 Request blocking_request() {
+#ifdef RSTAR_SANITIZED
+  constexpr int kSide = 1500;
+#else
   constexpr int kSide = 3000;
+#endif
   core::Grid grid(kSide, kSide);
   for (int y = 0; y < kSide - 1; ++y)
     grid.set_blocked({kSide / 2, y}, true);
