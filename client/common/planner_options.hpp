@@ -1,6 +1,6 @@
 #pragma once
-// The planner options every planning command shares (plan, scen, and later the DDS path and the
-// load tool), and the one mapping from those options to a core::Query and core::Budget.
+// The planner options every planning command shares (plan, scen, load, locally and over DDS), and
+// the one mapping from those options to a core::Query and core::Budget.
 
 #include <cstdint>
 #include <stop_token>

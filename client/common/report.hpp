@@ -1,6 +1,6 @@
 #pragma once
 // How planning results are printed: the plan command's text and JSON, the scen command's CSV and
-// JSON rows. Shared by the local and (later) the DDS path so both print the same thing.
+// JSON rows. Shared by the local and the DDS path so both print the same thing.
 
 #include <cstddef>
 #include <ostream>

@@ -182,7 +182,7 @@ bool Intake::take_requests(Phase phase) {
     parts_.counters.received.fetch_add(1);
     try {
       // Before anything else: a request acts only for the participant that wrote it.
-      if (!authorised(sender_of(*requests_, sample.publication), sample.msg.client_id,
+      if (!authorised(request_sender(sample.publication), sample.msg.client_id,
                       sample.msg.request_id, "request", &sample.problem)) {
         continue;
       }
@@ -324,6 +324,18 @@ std::optional<wire::Guid> Intake::sender_of(const Reader& reader, std::uint64_t 
   // only, as a take; see wire::ReaderOf::matched_writer_guid).
   auto guid = reader.matched_writer_guid(publication);
   if (guid) senders_.learn({wire::MatchedWriter{publication, *guid}});
+  return guid;
+}
+
+std::optional<wire::Guid> Intake::request_sender(std::uint64_t publication) {
+  const bool known = publication != 0 && senders_.find(publication).has_value();
+  auto guid = sender_of(*requests_, publication);
+  // A client's cancels follow its requests, and a client being destroyed cancels what it has
+  // outstanding and deletes its cancel writer at once: a cancel taken after discovery has seen
+  // that writer leave could no longer be told whose it is (it was answered forbidden, and the
+  // queued requests planned for nobody). So when a request writer is first seen, the cancel
+  // writers matched then (its client's among them) are learnt while they still are.
+  if (guid && !known) senders_.learn(cancels_->matched_writer_guids());
   return guid;
 }
 

@@ -115,6 +115,9 @@ class Intake {
   /// writer has left since.
   template <class Reader>
   std::optional<wire::Guid> sender_of(const Reader& reader, std::uint64_t publication);
+  /// sender_of for a request; a request writer seen for the first time also has the cancel
+  /// writers matched now learnt (see the definition).
+  std::optional<wire::Guid> request_sender(std::uint64_t publication);
   /// False (and answered forbidden to the sender, counted and logged) unless `client_id`
   /// belongs to the participant that wrote the sample.
   /// A request that is malformed as well (`problem`) is answered malformed, to the sender too.
