@@ -35,11 +35,12 @@ void add_planner_options(CLI::App& app, PlannerOptions& options) {
       ->check(CLI::IsMember({"tail_safe", "paper"}))
       ->capture_default_str()
       ->group(group);
-  app.add_option("--params", options.params,
-                 "R*: the bindings that set K, delta, m and weight when they are 0: paper "
-                 "(delta = dist/10, K = max(10, delta/20), m = delta/5, w = 3) or tuned (delta = "
-                 "dist/10, K = max(10, delta/40), m = delta/7, w = 5: fewer expansions, longer "
-                 "paths; fitted by `experiment --series fit`, see the README)")
+  app.add_option(
+         "--params", options.params,
+         "R*: the bindings that set K, delta, m and weight when they are 0: paper "
+         "(delta = dist/10, K = max(10, delta/20), m = delta/5, w = 3) or tuned (delta = "
+         "dist/10, K = max(10, delta/40), m = delta/7, w = 5: fewer expansions, longer "
+         "paths; fitted by `experiment --series fit`, see tests/experiment/results/README.md)")
       ->check(CLI::IsMember({"paper", "tuned"}))
       ->capture_default_str()
       ->group(group);

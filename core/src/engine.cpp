@@ -121,7 +121,7 @@ std::size_t Engine::workspace_bound(std::size_t width, std::size_t height) {
   // use, at most GridSearchSpace::open_list_limit = 1.5 entries per cell (plus a constant) of at
   // most 24 B (a 16 B heap entry, plus the ring's 8 B pool entry while the ring spills into the
   // heap). The constant covers the open lists' slack, the ring's buckets, idle open lists, R*'s
-  // Γ cap and successor circle (see kWorkspaceConstantBytes in the README).
+  // Γ cap and successor circle (core/README.md, "Bounded work per request", gives the figures).
   static_assert(sizeof(detail::SearchNode) + 12 + 24 * 3 / 2 <= kWorkspaceBytesPerCell);
   return kWorkspaceBytesPerCell * (width + 2) * (height + 2) + kWorkspaceConstantBytes;
 }

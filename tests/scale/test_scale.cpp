@@ -418,12 +418,13 @@ std::size_t count_status(const std::vector<Result>& results, Status status) {
       results.begin(), results.end(), [&](const Result& r) { return r.status == status; }));
 }
 
-// The claim (README, Scale-out and Limits): a request outstanding on a server that goes away is
-// re-sent elsewhere while its deadline allows, "else it ends server_lost". Measured: a request
-// whose wait ends before the loss is noticed (b's status liveliness lapses 3 s after its last
-// status; its participant lease is Cyclone's default 10 s here) reaches its deadline first and
-// ends `lost` ("no reply within"), as any unanswered request does, although a is live; it is
-// never re-sent and never `server_lost`. A request with a long wait outstanding on b at the same
+// The claim (server/README.md, Scale-out; README.md, Limits): a request outstanding on a server
+// that goes away is re-sent elsewhere while its deadline allows, once "else it ends server_lost"
+// (corrected since to what this test shows).
+// Measured: a request whose wait ends before the loss is noticed (b's status liveliness lapses 3 s
+// after its last status; its participant lease is Cyclone's default 10 s here) reaches its deadline
+// first and ends `lost` ("no reply within"), as any unanswered request does, although a is live; it
+// is never re-sent and never `server_lost`. A request with a long wait outstanding on b at the same
 // kill is re-sent to a and answered there.
 TEST(Scale, ARequestWhoseDeadlineComesBeforeTheFailoverEndsLostNotResent) {
   constexpr std::uint32_t kDomain = 189;
@@ -579,12 +580,12 @@ TEST(Scale, AClientKilledMidRunLeavesNothingBehindOnTheServer) {
   })) << "the load client's work never queued up";
   load.kill();
   const auto killed_at = Clock::now();
-  // The claim (README, The server): a killed client is forgotten at the next status once its lease
-  // (2 s here) runs out: its queue dropped (abandoned), its running request left to finish. The
-  // forgetting is judged against the lease plus 1.5 s for the lease check, the 50 ms status and
-  // the observer's read. The running request (A* across 3001²) then ends in its own time, which a
-  // sanitizer stretches 3-15x: it is waited for, not timed. Both waits go on to 22 s so that a
-  // failure says how late.
+  // The claim (server/README.md, The server): a killed client is forgotten at the next status once
+  // its lease (2 s here) runs out: its queue dropped (abandoned), its running request left to
+  // finish. The forgetting is judged against the lease plus 1.5 s for the lease check, the 50 ms
+  // status and the observer's read. The running request (A* across 3001²) then ends in its own
+  // time, which a sanitizer stretches 3-15x: it is waited for, not timed. Both waits go on to 22 s
+  // so that a failure says how late.
   const auto lease = 2s;
   const auto bound = lease + 1500ms;
   const auto margin = lease + 20s;

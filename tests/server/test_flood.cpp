@@ -270,8 +270,8 @@ constexpr std::uint64_t kWarmUpId = std::uint64_t{1} << 40;
 /// Client A's part: requests for a map nobody published (each refused at intake: a reply the
 /// server writes at once), without taking a reply, until DDS pushes back. Returns how many it
 /// wrote. First one request whose reply it takes, so that A's reader is matched on the server
-/// before the stall (the server parks a reply to an unmatched reader for at most 500 ms: README
-/// "The server"), and the exact count below cannot lose a reply to discovery.
+/// before the stall (the server parks a reply to an unmatched reader for at most 500 ms:
+/// server/README.md, "The server"), and the exact count below cannot lose a reply to discovery.
 std::size_t write_until_pushed_back(test::RawClient& a) {
   const wire::PlanRequestMsg unknown =
       wire::to_request(core::Query{}, wire::MapRefMsg{"no-such-map", 0}, 0);

@@ -6,7 +6,7 @@
 // answer every polite request ok, answer every garbage sample that reaches it with a refusal
 // (MALFORMED for the occupancy values), and still answer a valid request afterwards. Its RSS growth
 // per garbage sample is printed per kind; the total is held under a bound far below what a
-// per-sample leak of the refused samples would cost (README, Tests).
+// per-sample leak of the refused samples would cost (tests/README.md, "What the suites show").
 //
 // RSTAR_GARBAGE_SAMPLES sets the flood's size (default 28,000: 4,000 of each kind, after a
 // warm-up of 400 of each).
@@ -398,8 +398,8 @@ TEST(Garbage, RawGarbageOnTheRequestTopicLeavesTheServerServing) {
   done = true;
   well_behaved.join();
 
-  // Garbage that reached the server is answered, each sample once (README: "the rest reach the
-  // server and are answered MALFORMED or the like"): the replies that are not the polite
+  // Garbage that reached the server is answered, each sample once (tests/README.md, the garbage
+  // test's paragraph): the replies that are not the polite
   // client's add up to what the server refused at intake plus what it planned beyond the polite
   // client's requests (its status's counts), and none is ok or internal.
   const std::uint64_t polite_sent = static_cast<std::uint64_t>(polite_ok + polite_bad);
