@@ -159,11 +159,14 @@ std::optional<CommandLine> parse_command_line(std::span<const std::string> args,
       ->capture_default_str()
       ->check(CLI::Range(std::size_t{1}, std::size_t{64}));
   std::string max_memory;
-  app.add_option("--max-memory", max_memory,
-                 "bytes (suffix K, M, G) committed at most to held maps, held request grids and "
-                 "workspaces; a request past it is answered busy (grid_too_large if it could "
-                 "never fit). Default: 85 % of the cgroup's memory limit, else of half the "
-                 "physical memory")
+  app.add_option(
+         "--max-memory", max_memory,
+         "bytes (suffix K, M, G) committed at most to held maps, held request grids and "
+         "workspaces; a request past it is answered busy (grid_too_large if it could "
+         "never fit). Each worker counts 64 MiB kept plus a workspace bound of 64 MiB + 64 B "
+         "per grid cell, so a budget under about 130 MiB per worker refuses every "
+         "request. Default: 85 % of the cgroup's memory limit, else of half the "
+         "physical memory")
       ->envname("RSTAR_MAX_MEMORY");
   std::string intake = o.intake_listener ? "listener" : "thread";
   app.add_option("--intake", intake,

@@ -246,13 +246,13 @@ void Server::Impl::start() {
   }
   spdlog::info(
       "rstar-server {} '{}' on domain {}{}: {} workers, queue {}, max {} cells, max path {} "
-      "cells, timeout {} ms default / {} ms max",
+      "cells, timeout {} ms default / {} ms max, memory budget {} MiB",
       version(), options_.server_id, participant_->domain_id(),
       options_.partitions.empty() ? std::string()
                                   : " partition " + options_.partitions.front() +
                                         (options_.partitions.size() > 1 ? ",..." : ""),
       options_.workers, options_.queue_capacity, options_.max_cells, options_.max_path_cells,
-      options_.default_timeout_ms, options_.max_timeout_ms);
+      options_.default_timeout_ms, options_.max_timeout_ms, options_.max_memory >> 20);
 }
 
 void Server::Impl::request_stop() {

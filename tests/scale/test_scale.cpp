@@ -378,17 +378,24 @@ TEST(Scale, KillNineOfAServerDuringALoadRunFailsOverAndARestartedServerRejoins) 
 /// of an open 3000² grid, through a gap at the far end: 1.0-1.3 s here), which the server never
 /// ends itself. Under a sanitizer (3-15x slower) a quarter of the cells, so that four in a row
 /// still fit one planning budget.
-Request blocking_request() {
 #ifdef RSTAR_SANITIZED
-  constexpr int kSide = 1500;
+constexpr int kBlockingSide = 1500;
 #else
-  constexpr int kSide = 3000;
+constexpr int kBlockingSide = 3000;
 #endif
+
+core::Grid blocking_grid() {
+  constexpr int kSide = kBlockingSide;
   core::Grid grid(kSide, kSide);
   for (int y = 0; y < kSide - 1; ++y)
     grid.set_blocked({kSide / 2, y}, true);
+  return grid;
+}
+
+Request blocking_request() {
+  constexpr int kSide = kBlockingSide;
   Request r;
-  r.grid = std::move(grid);
+  r.grid = blocking_grid();
   r.query.start = {kSide / 2 - 50, 8};
   r.query.goal = {kSide / 2 + 50, 8};
   r.query.algorithm = core::Algorithm::astar;
@@ -439,10 +446,16 @@ TEST(Scale, ARequestWhoseDeadlineComesBeforeTheFailoverEndsLostNotResent) {
 
   // Two blocking requests on each server (the client sends to the least loaded), long waits:
   // once each shows one planning and one queued, its worker is busy for a whole blocking plan
-  // at least, whatever the first one's progress.
+  // at least, whatever the first one's progress. Their grid goes by reference, published once:
+  // four 9 MB grids inline took longer to arrive than a quiet machine takes to plan one, and a
+  // server never showed two at once (seen once in a ctest run).
+  client.publish_map("blocking", 1, blocking_grid());
+  ASSERT_TRUE(client.wait_for_maps(kWait));
+  Request blocking = blocking_request();
+  blocking.grid = MapRef{"blocking", 1};
   std::vector<std::future<Result>> blockers;
   for (int i = 0; i < 4; ++i)
-    blockers.push_back(client.plan_async(blocking_request(), 2 * kWait));
+    blockers.push_back(client.plan_async(blocking, 2 * kWait));
   for (const std::string& id : {a, b})
     ASSERT_TRUE(status_shows(
         client, id, [](const ServerInfo& s) { return s.in_flight == 1 && s.queue_depth == 1; }))
