@@ -250,6 +250,31 @@ struct ReaderOf<Msg>::Impl {
     }
   }
 
+  /// A writer matched: its GUID, asked for while discovery still lists it, goes to on_matched.
+  static void subscription_matched(dds_entity_t reader, dds_subscription_matched_status_t status,
+                                   void* arg) noexcept {
+    try {
+      if (status.current_count_change <= 0) return;  // a writer left
+      auto* self = static_cast<Impl*>(arg);
+      dds_builtintopic_endpoint_t* e =
+          dds_get_matched_publication_data(reader, status.last_publication_handle);
+      if (e == nullptr) return;  // it left again already; a sample of it is asked for per take
+      MatchedWriter w{status.last_publication_handle, {}};
+      static_assert(sizeof(w.guid) == sizeof(e->key.v));
+      std::memcpy(w.guid.data(), e->key.v, w.guid.size());
+      dds_builtintopic_free_endpoint(e);
+      self->on_matched(w);
+    } catch (...) {
+      // Nothing may cross into Cyclone's discovery thread.
+    }
+  }
+
+  /// Installs the callbacks set now (replacing the reader's listener as one).
+  void apply_listener() {
+    reader.set_listener(on_data ? &Impl::data_available : nullptr,
+                        on_matched ? &Impl::subscription_matched : nullptr, this);
+  }
+
   static void data_available(dds_entity_t /*reader*/, void* arg) noexcept {
     try {
       static_cast<Impl*>(arg)->on_data();
@@ -261,8 +286,9 @@ struct ReaderOf<Msg>::Impl {
   std::optional<Guid> client_id;
   dds::Topic<C> topic;
   dds::Entity subscriber;
-  /// Declared before the reader, so that it outlives the reader's listener.
+  /// Declared before the reader, so that they outlive the reader's listener.
   std::function<void()> on_data;
+  std::function<void(const MatchedWriter&)> on_matched;
   dds::Reader<C> reader;
 };
 
@@ -304,15 +330,23 @@ const dds::Entity& ReaderOf<Msg>::condition() const {
 template <class Msg>
 void ReaderOf<Msg>::set_listener(std::function<void()> on_data) {
   // Removed first, so that no callback runs while the function is replaced.
-  impl_->reader.set_data_available(nullptr, nullptr);
+  impl_->reader.set_listener(nullptr, nullptr, nullptr);
   impl_->on_data = std::move(on_data);
-  if (impl_->on_data) impl_->reader.set_data_available(&Impl::data_available, impl_.get());
+  impl_->apply_listener();
 }
 
 template <class Msg>
 void ReaderOf<Msg>::clear_listener() {
-  impl_->reader.set_data_available(nullptr, nullptr);
+  impl_->reader.set_listener(nullptr, nullptr, nullptr);
   impl_->on_data = nullptr;
+  impl_->apply_listener();
+}
+
+template <class Msg>
+void ReaderOf<Msg>::set_match_listener(std::function<void(const MatchedWriter&)> on_matched) {
+  impl_->reader.set_listener(nullptr, nullptr, nullptr);
+  impl_->on_matched = std::move(on_matched);
+  impl_->apply_listener();
 }
 
 template <class Msg>

@@ -195,17 +195,23 @@ class Reader : public Entity {
   /// Holds while the reader has samples; attach it to a WaitSet.
   const ReadCondition& condition() const { return condition_; }
 
-  /// Calls fn(reader, arg) from Cyclone's receive thread when samples arrive (a data-available
-  /// listener), replacing any listener set before; nullptr removes it. Cyclone waits for a
-  /// callback in progress before this returns and before the reader is deleted.
-  void set_data_available(void (*fn)(dds_entity_t, void*), void* arg) {
-    if (fn == nullptr) {
+  using DataAvailableFn = void (*)(dds_entity_t, void*);
+  using MatchedFn = void (*)(dds_entity_t, dds_subscription_matched_status_t, void*);
+
+  /// Sets the reader's listener, replacing any set before: on_data(reader, arg) from Cyclone's
+  /// receive thread when samples arrive, on_matched(reader, status, arg) from its discovery
+  /// thread when a writer matches or leaves; either may be nullptr, both nullptr removes the
+  /// listener. Cyclone waits for a callback in progress before this returns and before the
+  /// reader is deleted.
+  void set_listener(DataAvailableFn on_data, MatchedFn on_matched, void* arg) {
+    if (on_data == nullptr && on_matched == nullptr) {
       check(dds_set_listener(handle(), nullptr), "dds_set_listener");
       return;
     }
     dds_listener_t* listener = dds_create_listener(arg);
     if (listener == nullptr) throw Error(DDS_RETCODE_OUT_OF_RESOURCES, "dds_create_listener");
-    dds_lset_data_available(listener, fn);
+    if (on_data != nullptr) dds_lset_data_available(listener, on_data);
+    if (on_matched != nullptr) dds_lset_subscription_matched(listener, on_matched);
     const dds_return_t rc = dds_set_listener(handle(), listener);
     dds_delete_listener(listener);  // the reader keeps its own copy
     check(rc, "dds_set_listener");

@@ -56,6 +56,18 @@ void Intake::open(wire::dds::Participant& participant, const wire::EndpointOptio
   if (intake.partitions.empty()) intake.partitions.emplace_back();  // the default partition ""
   intake.partitions.push_back(own_partition);
   requests_.emplace(participant, intake);
+  // Who wrote a sample is learnt when its writer matches, while discovery still lists it: a
+  // client may write and delete its writer at once (a client being destroyed cancels what it has
+  // outstanding; a map publisher disposes and leaves), and a sample taken after its writer left
+  // could no longer be told whose it is. The writers that matched before the listeners were set
+  // are learnt after; any still missed are asked for per sample (sender_of).
+  const auto learn = [this](const wire::MatchedWriter& w) { senders_.learn({w}); };
+  map_reader_->set_match_listener(learn);
+  cancels_->set_match_listener(learn);
+  requests_->set_match_listener(learn);
+  senders_.learn(map_reader_->matched_writer_guids());
+  senders_.learn(cancels_->matched_writer_guids());
+  senders_.learn(requests_->matched_writer_guids());
 }
 
 void Intake::attach(wire::dds::WaitSet& waitset) const {
@@ -182,7 +194,7 @@ bool Intake::take_requests(Phase phase) {
     parts_.counters.received.fetch_add(1);
     try {
       // Before anything else: a request acts only for the participant that wrote it.
-      if (!authorised(request_sender(sample.publication), sample.msg.client_id,
+      if (!authorised(sender_of(*requests_, sample.publication), sample.msg.client_id,
                       sample.msg.request_id, "request", &sample.problem)) {
         continue;
       }
@@ -324,18 +336,6 @@ std::optional<wire::Guid> Intake::sender_of(const Reader& reader, std::uint64_t 
   // only, as a take; see wire::ReaderOf::matched_writer_guid).
   auto guid = reader.matched_writer_guid(publication);
   if (guid) senders_.learn({wire::MatchedWriter{publication, *guid}});
-  return guid;
-}
-
-std::optional<wire::Guid> Intake::request_sender(std::uint64_t publication) {
-  const bool known = publication != 0 && senders_.find(publication).has_value();
-  auto guid = sender_of(*requests_, publication);
-  // A client's cancels follow its requests, and a client being destroyed cancels what it has
-  // outstanding and deletes its cancel writer at once: a cancel taken after discovery has seen
-  // that writer leave could no longer be told whose it is (it was answered forbidden, and the
-  // queued requests planned for nobody). So when a request writer is first seen, the cancel
-  // writers matched then (its client's among them) are learnt while they still are.
-  if (guid && !known) senders_.learn(cancels_->matched_writer_guids());
   return guid;
 }
 

@@ -111,13 +111,10 @@ class Intake {
   /// Takes cancels and handles them; their replies are held for flush_deferred.
   void take_cancels_held();
   void handle_cancel(const wire::CancelMsg& msg);
-  /// The GUID of the writer that sent a sample to `reader`, from DDS discovery; nullopt when the
-  /// writer has left since.
+  /// The GUID of the writer that sent a sample to `reader`: learnt when it matched, else asked
+  /// of DDS discovery now; nullopt when neither knows it (it left before it was learnt).
   template <class Reader>
   std::optional<wire::Guid> sender_of(const Reader& reader, std::uint64_t publication);
-  /// sender_of for a request; a request writer seen for the first time also has the cancel
-  /// writers matched now learnt (see the definition).
-  std::optional<wire::Guid> request_sender(std::uint64_t publication);
   /// False (and answered forbidden to the sender, counted and logged) unless `client_id`
   /// belongs to the participant that wrote the sample.
   /// A request that is malformed as well (`problem`) is answered malformed, to the sender too.
@@ -127,6 +124,9 @@ class Intake {
 
   Parts parts_;
   const std::function<void()> wake_dds_;
+  /// Who wrote each sample (publication handle → writer GUID), learnt as writers match. Declared
+  /// before the readers: their match listeners fill it until they are gone.
+  SenderDirectory senders_;
   std::optional<wire::MapReader> map_reader_;
   std::optional<wire::CancelReader> cancels_;
   std::optional<wire::RequestReader> requests_;
@@ -138,8 +138,6 @@ class Intake {
   /// Held while maps are taken and applied (the DDS thread and the request listener both do);
   /// taken before, never under, intake_mutex_.
   std::mutex map_take_mutex_;
-  /// Who wrote each sample (publication handle → writer GUID), from DDS discovery.
-  SenderDirectory senders_;
   PerSenderLogLimit forbidden_log_, map_log_;
   std::vector<wire::Received<wire::PlanRequestMsg>> request_batch_;
   /// The transit of the request being handled, for the replies intake gives (under the lock).

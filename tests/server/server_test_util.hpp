@@ -57,12 +57,18 @@ class TestClient {
   wire::Guid id() const { return requests_.guid(); }
   const wire::dds::Participant& participant() const { return participant_; }
 
+  /// Writes as the client library does: a write the server has no room to acknowledge within
+  /// DDS's 1 s blocking time throws kTimeout with nothing written, and is tried again until
+  /// kPatience (a 4 MB inline grid to a server under a sanitizer on a loaded machine can take
+  /// that long).
   void send(const wire::PlanRequestMsg& msg) {
-    requests_.write(msg);
+    write_patiently(requests_, msg);
     ++sent_;
   }
-  void cancel(std::uint64_t request_id) { cancels_.write(wire::CancelMsg{id(), request_id}); }
-  void publish(const wire::MapMsg& map) { maps_.write(map); }
+  void cancel(std::uint64_t request_id) {
+    write_patiently(cancels_, wire::CancelMsg{id(), request_id});
+  }
+  void publish(const wire::MapMsg& map) { write_patiently(maps_, map); }
   /// Waits until the matched servers' map readers have every map published so far: a request
   /// sent after it finds them (the server takes the maps that arrived before a request first).
   bool maps_delivered() {
@@ -159,6 +165,20 @@ class TestClient {
   }
 
  private:
+  template <typename Writer, typename Msg>
+  static void write_patiently(Writer& writer, const Msg& msg) {
+    const auto give_up = std::chrono::steady_clock::now() + kPatience;
+    for (;;) {
+      try {
+        writer.write(msg);
+        return;
+      } catch (const wire::dds::Error& e) {
+        if (e.code() != wire::dds::Error::kTimeout || std::chrono::steady_clock::now() >= give_up)
+          throw;
+      }
+    }
+  }
+
   void drain() {
     std::vector<wire::Received<wire::PlanReplyMsg>> got;
     while (replies_.take(got) > 0) {

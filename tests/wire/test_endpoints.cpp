@@ -155,6 +155,40 @@ TEST(Endpoints, AListenerTakesSamplesAsTheyArriveUntilCleared) {
   }
 }
 
+TEST(Endpoints, AMatchListenerKnowsAWriterThatLeftRightAfterWriting) {
+  const auto where = in_partition(unique_partition());
+  dds::Participant server_side(kDomain + 12);
+  dds::Participant client_side(kDomain + 12);
+  CancelReader reader(server_side, where);
+  std::mutex m;
+  std::vector<MatchedWriter> learnt;
+  reader.set_match_listener([&](const MatchedWriter& w) {
+    std::lock_guard lock(m);
+    learnt.push_back(w);
+  });
+  Guid writer_guid{};
+  {
+    CancelWriter writer(client_side, where);
+    writer_guid = writer.guid();
+    ASSERT_TRUE(writer.wait_for_readers(1, kPatience));
+    writer.write(CancelMsg{writer_guid, 5});
+    ASSERT_TRUE(writer.wait_for_acks(kPatience));
+  }  // deleted: discovery forgets it
+  const auto give_up = std::chrono::steady_clock::now() + kPatience;
+  while (reader.matched() != 0 && std::chrono::steady_clock::now() < give_up)
+    std::this_thread::sleep_for(10ms);  // polling a condition, not deciding by time
+  ASSERT_EQ(reader.matched(), 0u);
+  std::vector<Received<CancelMsg>> got;
+  ASSERT_TRUE(take_at_least(server_side, reader, got, 1));
+  ASSERT_EQ(got[0].msg.request_id, 5u);
+  // Discovery no longer knows whose the sample is; what the listener learnt at match time does.
+  EXPECT_EQ(reader.matched_writer_guid(got[0].publication), std::nullopt);
+  std::lock_guard lock(m);
+  ASSERT_EQ(learnt.size(), 1u);
+  EXPECT_EQ(learnt[0].publication, got[0].publication);
+  EXPECT_EQ(learnt[0].guid, writer_guid);
+}
+
 TEST(Endpoints, LateMapReaderGetsTheNewestVersionOfEachMap) {
   const auto where = in_partition(unique_partition());
   dds::Participant publisher_side(kDomain + 4);

@@ -151,7 +151,15 @@ class ReaderOf {
   /// The callback holds up the delivery of every other sample to this participant while it runs:
   /// keep it short. An exception from it is swallowed. Replaces a listener set before.
   void set_listener(std::function<void()> on_data);
+  /// Removes the data listener (a match listener stays).
   void clear_listener();
+  /// Calls `on_matched` from Cyclone's discovery thread for every writer that matches this
+  /// reader from now on, with its GUID asked for at once, while discovery lists it: a sample
+  /// taken after its writer left (deleted right after writing) can still be told whose it is.
+  /// Writers matched before the call are not reported (matched_writer_guids lists them). The
+  /// same rules as set_listener's callback: short, no exception crosses; replaces one set
+  /// before; nullptr removes it.
+  void set_match_listener(std::function<void(const MatchedWriter&)> on_matched);
   /// Writers currently matched.
   std::uint32_t matched() const;
   /// The publication handles of the writers matched now: a writer that left (deleted, or its
