@@ -14,8 +14,8 @@ namespace rstar::server {
 
 struct Counters {
   std::atomic<std::uint64_t> received{0}, replied{0}, served{0}, ok{0}, rejected{0}, busy{0},
-      cancelled{0}, timed_out{0}, internal{0}, reply_failures{0}, cancels{0}, duplicates{0},
-      abandoned{0}, shed{0}, forbidden{0}, maps_refused{0};
+      cancelled{0}, timed_out{0}, internal{0}, reply_failures{0}, reply_waits{0}, cancels{0},
+      duplicates{0}, abandoned{0}, shed{0}, forbidden{0}, maps_refused{0};
 };
 
 class Changes {

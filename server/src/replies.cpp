@@ -267,6 +267,8 @@ void Replies::write_now(wire::PlanReplyMsg& reply) {
       const auto give_up = first + (stop_requested_.load() ? kStopReplyPatience : kReplyPatience);
       if (e.code() == wire::dds::Error::kTimeout && Clock::now() < give_up) {
         if (attempt == 1) {
+          counters_.reply_waits.fetch_add(1);
+          changes_.changed();
           spdlog::debug("reply to {}:{} waits for acknowledgements ({}); trying again",
                         short_id(reply.client_id), reply.request_id, e.what());
         } else if (attempt == kAttemptsPerSecond) {

@@ -34,6 +34,7 @@ ServerCounters StatusReport::snapshot() const {
   c.timed_out = n.timed_out.load();
   c.internal = n.internal.load();
   c.reply_failures = n.reply_failures.load();
+  c.reply_waits = n.reply_waits.load();
   c.shed = n.shed.load();
   c.cancels = n.cancels.load();
   c.duplicates = n.duplicates.load();

@@ -451,10 +451,11 @@ TEST(Server, RepliesWaitForAClientThatFallsBehindRatherThanGetLost) {
     r.start = {-1, 0};
     h.client.send(r);
   }
-  // Not reading for 3 s: three times the writer's blocking time. The length of the stall is the
-  // scenario, not a decision (every reply, once, is what is judged); the server counts no reply
-  // write that timed out and was tried again, so nothing shows when one has.
-  std::this_thread::sleep_for(3s);
+  // Not reading until a reply's write has timed out (the writer blocks 1 s) and is being tried
+  // again: the scenario this test is about, shown by the server's count.
+  ASSERT_TRUE(
+      h.server.wait_until([](const ServerCounters& c) { return c.reply_waits >= 1; }, kWait));
+  EXPECT_LT(h.server.counters().replied, kRequests);
   ASSERT_TRUE(h.client.await_replies(kRequests));
   const auto counts = h.client.reply_counts();
   ASSERT_EQ(counts.size(), kRequests);

@@ -95,7 +95,10 @@ struct ServerCounters {
   std::uint64_t timed_out = 0;       ///< deadline passed, queued or running
   std::uint64_t internal = 0;        ///< INTERNAL replies (an exception while planning)
   std::uint64_t reply_failures = 0;  ///< replies DDS did not accept (client gone, timeout)
-  std::uint64_t cancels = 0;         ///< Cancel messages taken (whether or not they matched)
+  /// Replies whose first write timed out (a reader did not keep up) and that were tried again:
+  /// each counted once, as soon as its first write times out (delivered or not in the end).
+  std::uint64_t reply_waits = 0;
+  std::uint64_t cancels = 0;  ///< Cancel messages taken (whether or not they matched)
   /// Requests ignored, neither planned nor answered: the same client and request id was already
   /// queued or running here (the held one answers).
   std::uint64_t duplicates = 0;
