@@ -23,3 +23,9 @@ target_link_libraries(rstar_wire_bench PRIVATE rstar_build_flags rstar::wire ben
 # figures; not a test).
 add_executable(rstar_bounds_bench bench_bounds.cpp)
 target_link_libraries(rstar_bounds_bench PRIVATE rstar_build_flags rstar::core)
+
+# What smoothing costs beside planning, and the lengths it saves (prints figures; not a test).
+add_executable(rstar_smoothing_bench bench_smoothing.cpp)
+target_link_libraries(rstar_smoothing_bench PRIVATE rstar_build_flags rstar::core)
+target_compile_definitions(rstar_smoothing_bench PRIVATE
+  RSTAR_DEFAULT_MAPS_DIR="${RSTAR_MAPS_DIR}")
