@@ -102,6 +102,38 @@ std::vector<Pose2D> MapFrame::poses(std::span<const Cell> path,
   return out;
 }
 
+std::vector<Pose2D> MapFrame::poses_along(std::span<const Cell> waypoints, double spacing_m,
+                                          std::optional<double> goal_yaw) const {
+  if (!std::isfinite(spacing_m) || spacing_m <= 0) {
+    throw std::invalid_argument("pose spacing must be finite and > 0 metres");
+  }
+  const std::vector<Pose2D> corners = poses(waypoints, goal_yaw);
+  std::vector<std::size_t> pieces(corners.empty() ? 0 : corners.size() - 1);
+  std::size_t total = corners.size();
+  for (std::size_t i = 0; i < pieces.size(); ++i) {
+    const double len = std::hypot(corners[i + 1].x - corners[i].x, corners[i + 1].y - corners[i].y);
+    const double k = std::max(1.0, std::ceil(len / spacing_m - 1e-9));
+    if (k > static_cast<double>(kMaxPoses) || total + static_cast<std::size_t>(k) > kMaxPoses) {
+      throw std::invalid_argument("poses at " + std::to_string(spacing_m) +
+                                  " m spacing would exceed " + std::to_string(kMaxPoses));
+    }
+    pieces[i] = static_cast<std::size_t>(k);
+    total += pieces[i] - 1;
+  }
+  std::vector<Pose2D> out;
+  out.reserve(total);
+  for (std::size_t i = 0; i < pieces.size(); ++i) {
+    const Pose2D& a = corners[i];
+    const Pose2D& b = corners[i + 1];
+    for (std::size_t j = 0; j < pieces[i]; ++j) {
+      const double t = static_cast<double>(j) / static_cast<double>(pieces[i]);
+      out.push_back({a.x + t * (b.x - a.x), a.y + t * (b.y - a.y), a.yaw});
+    }
+  }
+  if (!corners.empty()) out.push_back(corners.back());
+  return out;
+}
+
 MapExtent MapFrame::extent() const {
   const double w = width_ * resolution_;
   const double h = height_ * resolution_;

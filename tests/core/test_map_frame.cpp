@@ -219,6 +219,28 @@ TEST(MapFrame, SegmentYawsAreInTheMapFrame) {
   EXPECT_NEAR(std::abs(poses[2].yaw), kPi, 1e-12);
 }
 
+TEST(MapFrame, PosesAlongWaypointsAreEvenlySpaced) {
+  // 0.5 m cells at the origin. Waypoints (0,0) → (4,0) → (4,3): centres (0.25, 0.25), (2.25, 0.25),
+  // (2.25, 1.75); segments of 2 m and 1.5 m. At 0.6 m spacing: ceil(2 / 0.6) = 4 pieces of 0.5 m
+  // and ceil(1.5 / 0.6) = 3 pieces of 0.5 m, so 4 + 3 + 1 poses.
+  const MapFrame f({0, 0, 0}, 0.5, 10, 10);
+  const std::vector<Cell> wp = {{0, 0}, {4, 0}, {4, 3}};
+  const auto p = f.poses_along(wp, 0.6);
+  ASSERT_EQ(p.size(), 8u);
+  expect_pose(p[0], 0.25, 0.25, 0);
+  expect_pose(p[1], 0.75, 0.25, 0);
+  expect_pose(p[3], 1.75, 0.25, 0);
+  expect_pose(p[4], 2.25, 0.25, kPi / 2);
+  expect_pose(p[5], 2.25, 0.75, kPi / 2);
+  expect_pose(p[7], 2.25, 1.75, kPi / 2);
+  EXPECT_NEAR(f.poses_along(wp, 0.5, 0.2).back().yaw, 0.2, 1e-12);
+  EXPECT_EQ(f.poses_along(wp, 0.5).size(), 8u);  // exactly 0.5 m: no extra piece
+  EXPECT_EQ(f.poses_along(wp, 10).size(), 3u);   // the waypoints alone
+  EXPECT_THROW(f.poses_along(wp, 0), std::invalid_argument);
+  EXPECT_THROW(f.poses_along(wp, std::nan("")), std::invalid_argument);
+  EXPECT_THROW(f.poses_along(wp, 1e-12), std::invalid_argument);
+}
+
 TEST(MapFrame, ValidatesItsArguments) {
   EXPECT_THROW(MapFrame({0, 0, 0}, 0, 3, 3), std::invalid_argument);
   EXPECT_THROW(MapFrame({0, 0, 0}, -1, 3, 3), std::invalid_argument);

@@ -88,6 +88,16 @@ class MapFrame {
   std::vector<Pose2D> poses(std::span<const Cell> path,
                             std::optional<double> goal_yaw = std::nullopt) const;
 
+  /// Poses along the segments between waypoints (a smoothed path), as a robot's controller wants
+  /// them (Nav2's smoothers return poses along the path): every waypoint's centre, and between two
+  /// waypoints evenly spaced points at most spacing_m metres apart, each with its segment's
+  /// map-frame yaw; the last pose takes goal_yaw when given, else the last segment's yaw (yaws as
+  /// poses()). Throws std::invalid_argument when spacing_m is not finite and > 0, or the result
+  /// would hold more than kMaxPoses poses.
+  std::vector<Pose2D> poses_along(std::span<const Cell> waypoints, double spacing_m,
+                                  std::optional<double> goal_yaw = std::nullopt) const;
+  static constexpr std::size_t kMaxPoses = std::size_t{1} << 24;
+
   MapExtent extent() const;
   /// "it spans x 0.0..10.0, y 0.0..5.0 in the map frame (origin yaw 0.52 rad)": the bounding box,
   /// for error messages.
