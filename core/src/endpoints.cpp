@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <queue>
 #include <stdexcept>
@@ -14,6 +15,13 @@ namespace {
 
 constexpr std::int32_t kDx[8] = {1, -1, 0, 0, 1, 1, -1, -1};
 constexpr std::int32_t kDy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
+
+// Shortest form for a message: 1.5, 2, 1.41421.
+std::string number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
 
 std::string cell_text(Cell c) {
   return "(" + std::to_string(c.x) + ", " + std::to_string(c.y) + ")";
@@ -90,7 +98,7 @@ GoalChoice choose_goal(const Grid& raw, const Grid& inflated, Cell goal, double 
   if (cells.empty()) {
     out.message = "goal " + cell_text(goal) + " " + why +
                   " and no cell free of the robot's footprint lies within the tolerance of " +
-                  std::to_string(tolerance) +
+                  number(tolerance) +
                   " cells: move the goal away from obstacles or raise the tolerance";
     return out;
   }
@@ -131,8 +139,7 @@ GoalChoice choose_goal(const Grid& raw, const Grid& inflated, Cell goal, double 
   out.moved = std::sqrt(d2(out.goal));
   out.replaced = true;
   out.message = "goal " + cell_text(goal) + " " + why + "; planning to " + cell_text(out.goal) +
-                ", " + std::to_string(out.moved) + " cells away (tolerance " +
-                std::to_string(tolerance) + ")";
+                ", " + number(out.moved) + " cells away (tolerance " + number(tolerance) + ")";
   return out;
 }
 
@@ -182,7 +189,7 @@ StartChoice choose_start(const Grid& raw, const Grid& inflated, Cell start, Diag
       out.exit_length = costs.to_units(g);
       out.message = "start " + cell_text(start) +
                     " is within the robot's footprint of an obstacle; leaving it by " +
-                    std::to_string(out.exit_length) + " cells to " + cell_text(u);
+                    number(out.exit_length) + " cells to " + cell_text(u);
       return out;
     }
     ++out.expanded;
@@ -205,7 +212,7 @@ StartChoice choose_start(const Grid& raw, const Grid& inflated, Cell start, Diag
 }
 
 std::vector<Cell> with_exit(const StartChoice& choice, std::vector<Cell> planned) {
-  if (choice.exit_path.empty()) return planned;
+  if (choice.exit_path.empty() || planned.empty()) return planned;
   std::vector<Cell> out(choice.exit_path.begin(), choice.exit_path.end() - 1);
   out.insert(out.end(), planned.begin(), planned.end());
   return out;

@@ -55,22 +55,42 @@ class Smoother {
   Smoother(const Grid& grid, const SmoothingOptions& options)
       : grid_(grid), options_(options), cells_(grid.padded_data()) {}
 
-  bool free(Cell c) const { return cells_[grid_.raw_index(c)] == Grid::kFree; }
-
-  // Line of sight; counts the cells it looks at.
+  // Line of sight; counts the cells it looks at. The walk of walk() on padded indices, without
+  // the segment parameter: this is the hot loop.
   bool visible(Cell a, Cell b) {
     if (!grid_.in_bounds(a) || !grid_.in_bounds(b)) return false;
     const bool strict = options_.diagonal == DiagonalRule::no_corner_cutting;
-    return walk(
-        a, b,
-        [&](Cell c, double, double) {
-          ++checked_;
-          return free(c);
-        },
-        [&](Cell s1, Cell s2) {
-          checked_ += 2;
-          return strict ? (free(s1) && free(s2)) : (free(s1) || free(s2));
-        });
+    const std::int64_t nx = std::abs(static_cast<std::int64_t>(b.x) - a.x);
+    const std::int64_t ny = std::abs(static_cast<std::int64_t>(b.y) - a.y);
+    const std::int64_t step_x = b.x > a.x ? 1 : -1;
+    const std::int64_t step_y =
+        (b.y > a.y ? 1 : -1) * static_cast<std::int64_t>(grid_.padded_width());
+    std::int64_t i = grid_.raw_index(a);
+    // lhs − rhs of walk(), kept up to date by additions: (1 + 2ix)·ny − (1 + 2iy)·nx.
+    std::int64_t diff = ny - nx;
+    std::int64_t left = nx + ny;
+    checked_ += static_cast<std::uint64_t>(nx + ny + 1);
+    if (cells_[i] != Grid::kFree) return false;
+    while (left > 0) {
+      if (diff == 0) {
+        const bool f1 = cells_[i + step_x] == Grid::kFree;
+        const bool f2 = cells_[i + step_y] == Grid::kFree;
+        if (strict ? !(f1 && f2) : !(f1 || f2)) return false;
+        i += step_x + step_y;
+        diff += 2 * ny - 2 * nx;
+        left -= 2;
+      } else if (diff < 0) {
+        i += step_x;
+        diff += 2 * ny;
+        --left;
+      } else {
+        i += step_y;
+        diff -= 2 * nx;
+        --left;
+      }
+      if (cells_[i] != Grid::kFree) return false;
+    }
+    return true;
   }
 
   double cost(Cell a, Cell b) const {

@@ -35,7 +35,7 @@ struct Problem {
 };
 
 struct Row {
-  std::vector<double> plan_us, smooth_us, share, before, after, optimum;
+  std::vector<double> plan_us, smooth_us, share, before, after, optimum, checked;
   std::size_t waypoints = 0;
 };
 
@@ -82,13 +82,16 @@ void run(const char* workload, const std::vector<Problem>& problems) {
       row.after.push_back(s.length / optimum);
       row.optimum.push_back(optimum);
       row.waypoints += s.waypoints.size();
+      row.checked.push_back(static_cast<double>(s.cells_checked) /
+                            static_cast<double>(r.path.size()));
     }
     const std::size_t n = row.plan_us.size();
-    std::printf("| %s | %s | %zu | %.0f | %.0f | %.1f %% | %.1f | %.4f | %.4f | %.1f |\n", workload,
-                std::string(to_string(algorithm)).c_str(), n, median(row.plan_us),
+    std::printf("| %s | %s | %zu | %.0f | %.0f | %.1f %% | %.1f | %.4f | %.4f | %.1f | %.1f |\n",
+                workload, std::string(to_string(algorithm)).c_str(), n, median(row.plan_us),
                 median(row.smooth_us), 100 * median(row.share), median(row.optimum),
                 median(row.before), median(row.after),
-                n == 0 ? 0.0 : static_cast<double>(row.waypoints) / static_cast<double>(n));
+                n == 0 ? 0.0 : static_cast<double>(row.waypoints) / static_cast<double>(n),
+                median(row.checked));
   }
 }
 
@@ -113,7 +116,8 @@ int main(int argc, char** argv) {
   std::printf(
       "| workload | planner | queries | plan µs (median) | smooth µs (median) | smoothing's share "
       "(median) | octile optimum (median, cells) | length / optimum before | after | waypoints "
-      "(mean) |\n|---|---|---|---|---|---|---|---|---|---|\n");
+      "(mean) | cells checked per path cell (median) "
+      "|\n|---|---|---|---|---|---|---|---|---|---|---|\n");
   {
     std::vector<Grid> grids;
     grids.reserve(static_cast<std::size_t>(seeds));

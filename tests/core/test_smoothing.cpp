@@ -179,6 +179,24 @@ TEST(Smoothing, AShortcutMayNotRaiseThePathsCost) {
   EXPECT_THROW(smooth_path(g, step, o), std::invalid_argument);
 }
 
+TEST(Smoothing, BlockedInputCellsAreKeptAsTheyAre) {
+  // A path whose first two cells are blocked in this grid (an exit from the footprint band, planned
+  // on the raw grid): no shortcut leaves them; from (2, 0) on, the rest is one straight segment.
+  Grid g(10, 3);
+  g.set_blocked({0, 0}, true);
+  g.set_blocked({1, 0}, true);
+  std::vector<Cell> path;
+  for (int x = 0; x < 10; ++x)
+    path.push_back({x, x < 3 ? 0 : 1});
+  path[3] = {3, 1};
+  const SmoothedPath s = smooth_path(g, path);
+  ASSERT_EQ(s.waypoints.size(), 4u);
+  EXPECT_EQ(s.waypoints[0], (Cell{0, 0}));
+  EXPECT_EQ(s.waypoints[1], (Cell{1, 0}));
+  EXPECT_EQ(s.waypoints[2], (Cell{2, 0}));
+  EXPECT_EQ(s.waypoints[3], (Cell{9, 1}));
+}
+
 TEST(Smoothing, EmptyAndOneCellPaths) {
   const Grid g(3, 3);
   EXPECT_TRUE(smooth_path(g, std::vector<Cell>{}).waypoints.empty());

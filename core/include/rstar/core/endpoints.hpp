@@ -78,7 +78,9 @@ StartChoice choose_start(const Grid& raw, const Grid& inflated, Cell start,
                          DiagonalRule rule = DiagonalRule::no_corner_cutting);
 
 /// The robot's whole path: choice.exit_path followed by `planned` (which starts at choice.start,
-/// so that cell appears once). `planned` unchanged when the start was kept.
+/// so that cell appears once). `planned` unchanged when the start was kept or `planned` is empty
+/// (no plan). Smoothing the whole path on the inflated grid keeps the exit's steps as they are
+/// (no shortcut starts in the band).
 std::vector<Cell> with_exit(const StartChoice& choice, std::vector<Cell> planned);
 
 }  // namespace rstar::core

@@ -56,8 +56,10 @@ struct SmoothedPath {
   /// adjacent. Empty for an empty input.
   std::vector<Cell> waypoints;
   /// The cells the segments pass through, in order: consecutive cells 8-adjacent (a diagonal step
-  /// only where a segment runs through a corner), every cell free, steps obeying the rule: a valid
-  /// plan (check_path) on the same grid, for a reply that wants cells.
+  /// only where a segment runs through a corner). For an input of free cells every cell is free
+  /// and every step obeys the rule: a valid plan (check_path) on the same grid, for a reply that
+  /// wants cells. Input cells that are blocked (a start's exit through the footprint band) are
+  /// kept as they are: no shortcut starts or ends at a blocked cell.
   std::vector<Cell> dense;
   double length = 0;        ///< Σ Euclidean lengths of the waypoints' segments, cells
   double input_length = 0;  ///< straight + √2 · diagonal moves of the input
