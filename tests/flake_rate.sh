@@ -16,7 +16,7 @@ jobs=$(nproc 2>/dev/null || echo 2)
 load=${RSTAR_FLAKE_LOAD:-$jobs}
 out=${RSTAR_FLAKE_OUT:-$build/flake-rate}
 read -r -a suites <<<"${RSTAR_FLAKE_SUITES:-wire_dds_test wire_truncated_test wire_endpoints_test \
-client_dds_test client_cli_dds_test load_dds_test server_test server_binary_test \
+client_dds_test client_cli_dds_test load_dds_test rstar_experiment_remote_test server_test server_binary_test \
 server_flood_test server_garbage_test scale_test netns_multihost_test netns_link_emulator_test \
 netns_net_faults_test}"
 
