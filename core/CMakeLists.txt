@@ -9,7 +9,8 @@ add_library(rstar_core
   src/astar.cpp
   src/rstar.cpp
   src/map_io.cpp
-  src/testbed.cpp)
+  src/testbed.cpp
+  src/costmap.cpp)
 add_library(rstar::core ALIAS rstar_core)
 set_target_properties(rstar_core PROPERTIES EXPORT_NAME core OUTPUT_NAME rstar_core)
 target_include_directories(rstar_core PUBLIC

@@ -3,4 +3,5 @@ rstar_add_test(rstar_core_tests
   test_search.cpp
   test_rstar.cpp
   test_bounds.cpp
-  test_path_oracle.cpp)
+  test_path_oracle.cpp
+  test_costmap.cpp)
