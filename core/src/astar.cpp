@@ -19,7 +19,8 @@ class AStarPlanner final : public Planner {
     t.weight = query.algorithm == Algorithm::astar ? 1.0 : (query.weight == 0 ? 3.0 : query.weight);
     t.seed = query.seed;
 
-    const SearchSetup setup{&grid, query.costs, t.weight};
+    const SearchSetup setup{&grid, query.costs, t.weight,
+                            make_cell_cost_table(query, cell_costs_) ? &cell_costs_ : nullptr};
     BudgetMeter meter(budget);
     const std::uint32_t source = grid.raw_index(query.start);
     const std::uint32_t target = grid.raw_index(query.goal);
@@ -49,6 +50,7 @@ class AStarPlanner final : public Planner {
 
  private:
   GridSearchSpace& space_;
+  CellCostTable cell_costs_{};  ///< the query's, rebuilt per query (4 KiB)
 };
 
 }  // namespace

@@ -4,6 +4,7 @@
 
 #include "grid_search.hpp"
 #include "planners.hpp"
+#include "rstar/core/costmap.hpp"
 #include "rstar/core/planner.hpp"
 
 namespace rstar::core {
@@ -49,6 +50,15 @@ Status validate(const Grid& grid, const Query& q, std::string* message) {
   if (!std::isfinite(q.weight) || (q.weight != 0 && (q.weight < 1.0 || q.weight > 1000.0))) {
     return fail(message, Status::invalid_params,
                 "weight must be 0 (default) or between 1 and 1000");
+  }
+  if (q.cell_costs != nullptr && !q.cell_costs->empty() && !q.cell_costs->matches(grid)) {
+    return fail(message, Status::invalid_params,
+                "the cell costs are " + std::to_string(q.cell_costs->width()) + "x" +
+                    std::to_string(q.cell_costs->height()) + " but the grid is " + size +
+                    ": build the cost layer from the same grid");
+  }
+  if (!std::isfinite(q.cost_penalty) || q.cost_penalty < 0 || q.cost_penalty > 100) {
+    return fail(message, Status::invalid_params, "cost_penalty must be between 0 and 100");
   }
   if (q.algorithm == Algorithm::astar && q.weight != 0 && q.weight != 1.0) {
     return fail(message, Status::invalid_params, "A* takes no weight; use wastar for weighted A*");

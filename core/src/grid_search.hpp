@@ -1,7 +1,8 @@
 #pragma once
 // Weighted A* over the padded grid: the one hot loop that A*, WA* and R*'s local searches share.
-// A template over the open list and the diagonal rule, over flat arrays, with no virtual call,
-// hash lookup or allocation per node (generation stamps replace clearing between searches).
+// A template over the open list, the diagonal rule and the cost of a step (uniform, or scaled by
+// a cell cost layer), over flat arrays, with no virtual call, hash lookup or allocation per node
+// (generation stamps replace clearing between searches).
 
 #include <sys/mman.h>
 
@@ -16,6 +17,7 @@
 
 #include "open_list.hpp"
 #include "rstar/core/cost_model.hpp"
+#include "rstar/core/costmap.hpp"
 #include "rstar/core/grid.hpp"
 #include "rstar/core/planner.hpp"
 
@@ -256,11 +258,66 @@ struct SearchOutcome {
   Cost open_lower_bound = kInfiniteCost;  ///< min g + h over OPEN when the limit stopped it
 };
 
+/// The cost of a move into a cell of a cost layer, per cost value: base · (1 + penalty · c / 252)
+/// rounded, for straight and diagonal moves; computed once per query. Entry 0 is the base itself.
+struct CellCostTable {
+  const std::uint8_t* cells = nullptr;  ///< CellCosts::padded_data(): indexed as the grid
+  Cost straight[256];
+  Cost diagonal[256];
+  /// The costliest move (diagonal ≥ straight, so the diagonal into a cell of the highest cost).
+  Cost max_step() const { return diagonal[CellCosts::kMaxCost]; }
+};
+
+/// Fills the table for the query; false when the query has no cost layer (none, an empty one,
+/// or cost_penalty 0), which the searches then run without: bit for bit the search without costs.
+inline bool make_cell_cost_table(const Query& query, CellCostTable& table) {
+  if (query.cell_costs == nullptr || query.cell_costs->empty() || query.cost_penalty == 0) {
+    return false;
+  }
+  table.cells = query.cell_costs->padded_data();
+  // base · penalty · c is exact for whole penalties, so that an exact half (14 · 5 · 9 / 252 =
+  // 2.5) rounds up, as llround rounds halves, rather than by the error of a product of roundings.
+  auto extra = [&](Cost base, int c) {
+    return std::llround(static_cast<double>(base) * query.cost_penalty *
+                        static_cast<double>(std::min(c, int{CellCosts::kMaxCost})) /
+                        static_cast<double>(CellCosts::kMaxCost));
+  };
+  for (int c = 0; c < 256; ++c) {
+    table.straight[c] = query.costs.straight + extra(query.costs.straight, c);
+    table.diagonal[c] = query.costs.diagonal + extra(query.costs.diagonal, c);
+  }
+  return true;
+}
+
+/// What the search needs to price a step into padded cell v.
+template <class S>
+concept StepCosts = requires(const S s, std::uint32_t v) {
+  { s.straight(v) } -> std::same_as<Cost>;
+  { s.diagonal(v) } -> std::same_as<Cost>;
+};
+
+/// Every step costs the cost model's straight or diagonal cost: the search without a cost layer.
+struct UniformSteps {
+  Cost straight_cost;
+  Cost diagonal_cost;
+  Cost straight(std::uint32_t /*v*/) const { return straight_cost; }
+  Cost diagonal(std::uint32_t /*v*/) const { return diagonal_cost; }
+};
+
+/// A step into v costs its base scaled by v's cell cost (CellCostTable).
+struct CellCostSteps {
+  const CellCostTable* table;
+  Cost straight(std::uint32_t v) const { return table->straight[table->cells[v]]; }
+  Cost diagonal(std::uint32_t v) const { return table->diagonal[table->cells[v]]; }
+};
+
 /// Settings that are fixed for a whole query.
 struct SearchSetup {
   const Grid* grid;
   CostModel costs;
   double weight = 1.0;
+  /// The query's cost layer as a table, or nullptr for none.
+  const CellCostTable* cell_costs = nullptr;
 };
 
 /// w·h as an integer, rounded down so WA*'s bound cost ≤ w · optimal holds exactly.
@@ -268,11 +325,13 @@ inline Cost weigh(Cost h, double weight) {
   return weight == 1.0 ? h : static_cast<Cost>(weight * static_cast<double>(h));
 }
 
-/// Weighted A* from source to target (padded indices), expanding at most max_expansions nodes.
-/// Parents are left in space.nodes() for extract_path.
-template <DiagonalRule kRule, OpenList Queue>
-SearchOutcome weighted_astar(const SearchSetup& setup, GridSearchSpace& space, Queue& open,
-                             std::uint32_t source, std::uint32_t target,
+/// Weighted A* from source to target (padded indices), expanding at most max_expansions nodes,
+/// a step into cell v costing steps.straight(v) or steps.diagonal(v) (never below the cost
+/// model's, which the octile heuristic assumes). Parents are left in space.nodes() for
+/// extract_path.
+template <DiagonalRule kRule, OpenList Queue, StepCosts Steps>
+SearchOutcome weighted_astar(const SearchSetup& setup, const Steps& steps, GridSearchSpace& space,
+                             Queue& open, std::uint32_t source, std::uint32_t target,
                              std::uint64_t max_expansions, BudgetMeter& meter) {
   const Grid& grid = *setup.grid;
   const std::uint8_t* blocked = grid.padded_data();
@@ -366,7 +425,7 @@ SearchOutcome weighted_astar(const SearchSetup& setup, GridSearchSpace& space, Q
     for (int d = 0; d < 8; ++d) {
       const auto v = static_cast<std::uint32_t>(static_cast<std::int64_t>(u) + offs[d]);
       if (blocked[v] != Grid::kFree) continue;
-      Cost step = c_hv;
+      Cost step = steps.straight(v);
       if (d >= 4) {
         const bool a = blocked[u + dxs[d]] == Grid::kFree;
         const bool b =
@@ -377,7 +436,7 @@ SearchOutcome weighted_astar(const SearchSetup& setup, GridSearchSpace& space, Q
         } else {
           if (!(a || b)) continue;
         }
-        step = c_d;
+        step = steps.diagonal(v);
       }
       SearchNode& nv = nodes[v];
       const Cost ng = gu + step;
@@ -431,18 +490,29 @@ inline bool append_cells(const Grid& grid, const GridSearchSpace& space, std::ui
   return true;
 }
 
-/// Dispatches once per search on the diagonal rule and the open list the cost model allows:
-/// buckets for small integer step costs (c_d ≤ 1024: A*'s keys then span at most 2·c_d + 1
-/// buckets, and a weighted search whose keys spread beyond BucketQueue::kMaxRingBuckets spills
-/// into a heap, so the ring's memory never grows with w·h), a radix heap for A* (monotone keys)
-/// with spread keys, a binary heap for weighted searches with spread keys.
+/// Dispatches once per search on the diagonal rule, the step costs (uniform, or with the cell
+/// cost layer) and the open list they allow: buckets when the costliest step is small (≤ 1024:
+/// A*'s keys then span at most twice it plus one bucket, and a weighted search whose keys spread
+/// beyond BucketQueue::kMaxRingBuckets spills into a heap, so the ring's memory never grows with
+/// w·h), a radix heap for A* (monotone keys: cell costs only add, so the heuristic stays
+/// consistent) with spread keys, a binary heap for weighted searches with spread keys. The
+/// costliest step is c_d without a cost layer and c_d · (1 + penalty) with one (the paper's
+/// 10/14 stay in buckets up to a penalty of 72).
 template <class F>
-decltype(auto) with_search_kernel(const CostModel& costs, double weight, DiagonalRule rule,
+decltype(auto) with_search_kernel(const SearchSetup& setup, DiagonalRule rule,
                                   GridSearchSpace& space, F&& f) {
+  auto with_steps = [&]<DiagonalRule kRule>(const auto& steps, Cost max_step) -> decltype(auto) {
+    if (max_step <= 1024) return f.template operator()<kRule>(space.buckets(), steps);
+    if (setup.weight == 1.0) return f.template operator()<kRule>(space.radix(), steps);
+    return f.template operator()<kRule>(space.heap(), steps);
+  };
   auto with_rule = [&]<DiagonalRule kRule>() -> decltype(auto) {
-    if (costs.diagonal <= 1024) return f.template operator()<kRule>(space.buckets());
-    if (weight == 1.0) return f.template operator()<kRule>(space.radix());
-    return f.template operator()<kRule>(space.heap());
+    if (setup.cell_costs == nullptr) {
+      return with_steps.template operator()<kRule>(
+          UniformSteps{setup.costs.straight, setup.costs.diagonal}, setup.costs.diagonal);
+    }
+    return with_steps.template operator()<kRule>(CellCostSteps{setup.cell_costs},
+                                                 setup.cell_costs->max_step());
   };
   if (rule == DiagonalRule::no_corner_cutting) {
     return with_rule.template operator()<DiagonalRule::no_corner_cutting>();
@@ -454,10 +524,11 @@ decltype(auto) with_search_kernel(const CostModel& costs, double weight, Diagona
 inline SearchOutcome search_grid(const SearchSetup& setup, DiagonalRule rule,
                                  GridSearchSpace& space, std::uint32_t source, std::uint32_t target,
                                  std::uint64_t max_expansions, BudgetMeter& meter) {
-  return with_search_kernel(
-      setup.costs, setup.weight, rule, space, [&]<DiagonalRule kRule>(auto& open) {
-        return weighted_astar<kRule>(setup, space, open, source, target, max_expansions, meter);
-      });
+  return with_search_kernel(setup, rule, space,
+                            [&]<DiagonalRule kRule>(auto& open, const auto& steps) {
+                              return weighted_astar<kRule>(setup, steps, space, open, source,
+                                                           target, max_expansions, meter);
+                            });
 }
 
 /// Marks result as a found path of `cost` (internal units) over the cells already in

@@ -21,6 +21,10 @@
 // - Equal keys pop the state with the larger g first.
 // - Completeness: if OPEN runs dry before any expanded state came within Δ of the goal, the goal
 //   is connected to the closed state with the best g + h, so R* finds a path whenever one exists.
+// - With a cell cost layer (Query::cell_costs) the local searches price every move with it, so a
+//   computed edge's cost, g and the path's cost include the cells' costs; the heuristic, the
+//   estimate of an edge not yet computed and the bindings of Δ stay the octile distance, still a
+//   lower bound because cell costs only add to a move.
 //
 // The two variants (RStarVariant::paper and ::tail_safe) run this one search; the rules in which
 // they differ, and only those, are the two policies PaperRules and TailSafeRules below, each
@@ -219,6 +223,7 @@ class RStarPlanner final : public Planner {
     Telemetry& t = result.telemetry;
     grid_ = &grid;
     costs_ = query.costs;
+    cell_costs_used_ = make_cell_cost_table(query, cell_costs_) ? &cell_costs_ : nullptr;
     params_ = resolve_rstar_params(query.rstar, query.weight, costs_.dist(query.start, query.goal),
                                    costs_);
     t.rstar = params_;
@@ -245,7 +250,7 @@ class RStarPlanner final : public Planner {
     Rng rng(query.seed);
     BudgetMeter meter(budget);
     meter.set_soft_cap(Rules::work_cap(grid.cell_count() - grid.blocked_count()));
-    const SearchSetup setup{&grid, costs_, weight_};
+    const SearchSetup setup{&grid, costs_, weight_, cell_costs_used_};
 
     const std::uint32_t start = state_at(grid.raw_index(query.start));
     states_[start].g = 0;
@@ -346,7 +351,7 @@ class RStarPlanner final : public Planner {
       release_vector(paths_);
       release_vector(open_);
     }
-    const SearchSetup setup{&grid, costs_, weight_};
+    const SearchSetup setup{&grid, costs_, weight_, cell_costs_used_};
     const std::uint32_t source = grid.raw_index(query.start);
     const SearchOutcome out =
         local_search(setup, query.diagonal, source, goal_cell_, UINT64_MAX, meter, t);
@@ -649,7 +654,9 @@ class RStarPlanner final : public Planner {
   std::uint32_t goal_cell_ = 0;
   std::uint64_t avoid_labels_ = 0;
   bool component_known_ = false;
-  bool path_refused_ = false;  ///< a local path was not stored: Γ is at its cap
+  bool path_refused_ = false;   ///< a local path was not stored: Γ is at its cap
+  CellCostTable cell_costs_{};  ///< the query's cost layer as a table (4 KiB)
+  const CellCostTable* cell_costs_used_ = nullptr;  ///< &cell_costs_, or nullptr without costs
 
   // Reused across queries.
   GridSearchSpace& local_;

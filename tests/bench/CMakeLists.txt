@@ -23,3 +23,11 @@ target_link_libraries(rstar_wire_bench PRIVATE rstar_build_flags rstar::wire ben
 # figures; not a test).
 add_executable(rstar_bounds_bench bench_bounds.cpp)
 target_link_libraries(rstar_bounds_bench PRIVATE rstar_build_flags rstar::core)
+
+# The footprint and the cost layer: the distance transform, inflate and the inflation costs per
+# cell, and A* without and with a cost layer (prints figures; not a test).
+add_executable(rstar_costmap_bench bench_costmap.cpp)
+target_link_libraries(rstar_costmap_bench PRIVATE rstar_build_flags rstar::core
+  benchmark::benchmark)
+target_compile_definitions(rstar_costmap_bench PRIVATE
+  RSTAR_DEFAULT_MAPS_DIR="${RSTAR_MAPS_DIR}")

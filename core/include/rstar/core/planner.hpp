@@ -18,6 +18,8 @@
 
 namespace rstar::core {
 
+class CellCosts;
+
 enum class Algorithm : std::uint8_t { astar, wastar, rstar };
 std::string_view to_string(Algorithm a);
 /// Throws std::invalid_argument for anything but "astar", "wastar", "rstar".
@@ -51,6 +53,18 @@ struct Query {
   std::uint64_t seed = 1;
   /// Keep the states of Γ in the result (for drawing); off by default.
   bool record_states = false;
+  /// Costs of entering cells (core/costmap.hpp), or nullptr for none; must be the grid's size and
+  /// outlive the call. With a layer, a move into cell b costs
+  ///   base + round(base · cost_penalty · c(b) / 252)  (the nearest integer, halves up),
+  /// base being the straight or diagonal cost of the cost model: a cell of cost 0 costs exactly
+  /// base, so the octile heuristic stays admissible and consistent. A*, WA* and R* (its local
+  /// searches, hence its edges) minimise that sum; Telemetry::cost includes it, Telemetry::length
+  /// stays geometric. An empty layer, or cost_penalty 0, is the search without costs.
+  const CellCosts* cell_costs = nullptr;
+  /// How much a cell of the highest cost (252) adds to a move into it, as a multiple of the move's
+  /// base cost: 0..100; the default, as Smac planner's cost_penalty, is 2 (a move into a cell of
+  /// cost 252 costs 3 times a free one).
+  double cost_penalty = 2.0;
 };
 
 /// Every solve's budget and stop (OMPL's termination condition, Nav2's cancel checker).
