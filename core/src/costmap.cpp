@@ -9,6 +9,8 @@ namespace rstar::core {
 namespace {
 
 constexpr std::int64_t kNoSite = -1;
+/// Columns the columns' pass takes at a time: 16 values of 4 B, one cache line of a row.
+constexpr std::int32_t kStrip = 16;
 
 /// Scratch of the 1-D transform, sized for the longer side once per transform.
 struct Envelope {
@@ -106,16 +108,29 @@ DistanceField distance_field(const Grid& grid) {
     transform_1d(e, w);
     std::copy_n(e.d.begin(), w, field.squared_.begin() + static_cast<std::ptrdiff_t>(y) * w);
   }
-  // Columns, over the rows' result: the nearest site in 2-D.
+  // Columns, over the rows' result: the nearest site in 2-D. kStrip columns at a time, so that
+  // every cache line of the field is read and written once per strip rather than once per column.
   std::uint32_t* out = field.squared_.data();
-  for (std::int32_t x = 0; x < w; ++x) {
+  std::vector<std::uint32_t> strip(static_cast<std::size_t>(kStrip) * static_cast<std::size_t>(h));
+  for (std::int32_t x0 = 0; x0 < w; x0 += kStrip) {
+    const std::int32_t n = std::min(kStrip, w - x0);
     for (std::int32_t y = 0; y < h; ++y) {
-      const std::uint32_t s = out[static_cast<std::size_t>(y) * w + x];
-      e.f[static_cast<std::size_t>(y)] = s == DistanceField::kNoObstacle ? kNoSite : s;
+      const std::uint32_t* row = out + static_cast<std::size_t>(y) * w + x0;
+      for (std::int32_t c = 0; c < n; ++c)
+        strip[static_cast<std::size_t>(c) * h + y] = row[c];
     }
-    transform_1d(e, h);
-    for (std::int32_t y = 0; y < h; ++y)
-      out[static_cast<std::size_t>(y) * w + x] = e.d[static_cast<std::size_t>(y)];
+    for (std::int32_t c = 0; c < n; ++c) {
+      std::uint32_t* col = strip.data() + static_cast<std::size_t>(c) * h;
+      for (std::int32_t y = 0; y < h; ++y)
+        e.f[static_cast<std::size_t>(y)] = col[y] == DistanceField::kNoObstacle ? kNoSite : col[y];
+      transform_1d(e, h);
+      std::copy_n(e.d.begin(), h, col);
+    }
+    for (std::int32_t y = 0; y < h; ++y) {
+      std::uint32_t* row = out + static_cast<std::size_t>(y) * w + x0;
+      for (std::int32_t c = 0; c < n; ++c)
+        row[c] = strip[static_cast<std::size_t>(c) * h + y];
+    }
   }
   return field;
 }
@@ -124,7 +139,9 @@ std::size_t distance_field_bytes(std::int32_t width, std::int32_t height) {
   const auto w = static_cast<std::size_t>(std::max(width, 0));
   const auto h = static_cast<std::size_t>(std::max(height, 0));
   const std::size_t n = std::max(w, h);
-  return sizeof(std::uint32_t) * w * h + n * (8 + 4 + 8 + 8 + 4) + sizeof(DistanceField);
+  // The field, the 1-D scratch (f, v, zn, zd, d) and the columns' strip.
+  return sizeof(std::uint32_t) * w * h + n * (8 + 4 + 8 + 8 + 4) +
+         sizeof(std::uint32_t) * kStrip * h + sizeof(DistanceField);
 }
 
 Grid inflate(const DistanceField& field, double radius_cells) {

@@ -40,9 +40,9 @@ Grid random_grid(std::int32_t side, double density, std::uint64_t seed) {
 }
 
 void per_cell(benchmark::State& state, const Grid& g) {
-  state.counters["ns/cell"] = benchmark::Counter(
-      static_cast<double>(g.cell_count()) * static_cast<double>(state.iterations()) * 1e-9,
-      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["cells/s"] = benchmark::Counter(
+      static_cast<double>(g.cell_count()) * static_cast<double>(state.iterations()),
+      benchmark::Counter::kIsRate);
 }
 
 void run_field(benchmark::State& state, const Map* m) {

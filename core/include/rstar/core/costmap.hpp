@@ -62,7 +62,7 @@ class DistanceField {
 /// for an empty grid.
 DistanceField distance_field(const Grid& grid);
 /// The most bytes distance_field() holds for a width × height grid: the field (4 B per cell) and
-/// its scratch (32 B per cell of the longer side).
+/// its scratch (32 B per cell of the longer side, 64 B per row).
 std::size_t distance_field_bytes(std::int32_t width, std::int32_t height);
 
 /// The grid with every cell blocked whose centre lies within radius_cells of a blocked cell's
