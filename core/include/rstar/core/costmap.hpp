@@ -7,9 +7,10 @@
 // run along the grid's edge (the searches never leave the grid anyway).
 //
 // Cost: every builder here is O(width · height) time, one pass over the grid plus one over the
-// distance field, with no search and no budget: the caller bounds the work by the grid's size
-// (about 10 ns per cell on the development machine: see core/README.md) and the memory by the
-// *_bytes() functions below, which give the most each builder holds at once.
+// distance field, with no search and no budget (they are not cancellable): the caller bounds the
+// work by the grid's size (20–30 ns per cell for the distance transform on the development
+// machine: core/README.md) and the memory by the *_bytes() functions below, which give the most
+// each builder holds at once.
 
 #include <cmath>
 #include <cstddef>
