@@ -150,12 +150,13 @@ Grid inflate(const DistanceField& field, double radius_cells) {
   const std::uint64_t r2 = squared_floor(radius_cells);
   const std::span<const std::uint32_t> sq = field.squared_data();
   const auto w = static_cast<std::size_t>(field.width());
-  return Grid::from_rows(field.width(), field.height(),
-                         [&](std::int32_t y, std::span<std::uint8_t> row) {
-                           const std::uint32_t* in = sq.data() + static_cast<std::size_t>(y) * w;
-                           for (std::size_t x = 0; x < w; ++x)
-                             row[x] = in[x] <= r2 ? Grid::kBlocked : Grid::kFree;
-                         });
+  return Grid::from_rows(
+      field.width(), field.height(), [&](std::int32_t y, std::span<std::uint8_t> row) {
+        const std::uint32_t* in = sq.data() + static_cast<std::size_t>(y) * w;
+        for (std::size_t x = 0; x < w; ++x)
+          row[x] =
+              in[x] <= r2 && in[x] != DistanceField::kNoObstacle ? Grid::kBlocked : Grid::kFree;
+      });
 }
 
 Grid inflate(const Grid& grid, double radius_cells) {
@@ -239,6 +240,7 @@ CellCosts inflation_costs(const DistanceField& field, double radius_cells,
   std::uint64_t last_sq = UINT64_MAX;
   std::uint8_t last_cost = 0;
   auto cost_of = [&](std::uint32_t sq) -> std::uint8_t {
+    if (sq == DistanceField::kNoObstacle) return CellCosts::kNoCost;  // whatever the radii
     if (sq <= inside) return CellCosts::kMaxCost;
     if (sq > reach) return CellCosts::kNoCost;
     if (sq == last_sq) return last_cost;

@@ -152,6 +152,8 @@ TEST(Inflate, RadiusOneBlocksTheFourNeighboursAndSqrtTwoTheEight) {
   EXPECT_FALSE(diag.is_blocked({0, 2}));
   // Outside cells are not obstacles: a free grid stays free whatever the radius.
   EXPECT_EQ(inflate(Grid(4, 4), 100.0).blocked_count(), 0u);
+  EXPECT_EQ(inflate(Grid(4, 4), 1e6).blocked_count(), 0u);  // r² beyond the field's integers
+  EXPECT_EQ(inflate(g, 1e6).blocked_count(), 25u);
   EXPECT_THROW(inflate(g, -1.0), std::invalid_argument);
   EXPECT_THROW(inflate(g, std::numeric_limits<double>::quiet_NaN()), std::invalid_argument);
 }
@@ -193,6 +195,7 @@ TEST(InflationCosts, ValuesWorkedByHand) {
   EXPECT_EQ(inflation_costs(g, radius, inflation, 0.0).at({6, 0}), 252);
   // No obstacles, no costs.
   EXPECT_EQ(inflation_costs(Grid(5, 5), 1, 10, 1).max_cost(), 0);
+  EXPECT_EQ(inflation_costs(Grid(5, 5), 1e6, 1e7, 1).max_cost(), 0);
   EXPECT_THROW(inflation_costs(g, -1, 2, 1), std::invalid_argument);
   EXPECT_THROW(inflation_costs(g, 1, 2, -1), std::invalid_argument);
   EXPECT_THROW(inflation_costs(g, 1, INFINITY, 1), std::invalid_argument);
