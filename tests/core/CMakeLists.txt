@@ -3,5 +3,9 @@ rstar_add_test(rstar_core_tests
   test_search.cpp
   test_rstar.cpp
   test_bounds.cpp
-  test_path_oracle.cpp)
-target_sources(rstar_core_tests PRIVATE test_map_frame.cpp test_endpoints.cpp test_smoothing.cpp)
+  test_path_oracle.cpp
+  test_costmap.cpp
+  test_cell_costs_search.cpp
+  test_map_frame.cpp
+  test_endpoints.cpp
+  test_smoothing.cpp)
