@@ -24,6 +24,14 @@ static_assert(sizeof(core::Cell) == sizeof(rstar_Cell));
 static_assert(offsetof(core::Cell, x) == offsetof(rstar_Cell, x));
 static_assert(offsetof(core::Cell, y) == offsetof(rstar_Cell, y));
 
+// Poses likewise: core::Pose2D and rstar_Pose2D are the same bytes.
+static_assert(std::is_standard_layout_v<core::Pose2D> &&
+              std::is_trivially_copyable_v<core::Pose2D>);
+static_assert(sizeof(core::Pose2D) == sizeof(rstar_Pose2D));
+static_assert(offsetof(core::Pose2D, x) == offsetof(rstar_Pose2D, x));
+static_assert(offsetof(core::Pose2D, y) == offsetof(rstar_Pose2D, y));
+static_assert(offsetof(core::Pose2D, yaw) == offsetof(rstar_Pose2D, yaw));
+
 // StatusCode and rstar_StatusCode agree value for value.
 static_assert(static_cast<int>(StatusCode::ok) == rstar_STATUS_OK);
 static_assert(static_cast<int>(StatusCode::no_path) == rstar_STATUS_NO_PATH);
@@ -184,6 +192,15 @@ void to_c(const PlanRequestMsg& msg, rstar_PlanRequest& out) {
   out.costs = {msg.costs.octile, msg.costs.straight, msg.costs.diagonal};
   out.corner_cutting = msg.diagonal == core::DiagonalRule::corner_cutting;
   out.timeout_ms = msg.timeout_ms;
+  out.use_poses = msg.use_poses;
+  out.start_pose = {msg.start_pose.x, msg.start_pose.y, msg.start_pose.yaw};
+  out.goal_pose = {msg.goal_pose.x, msg.goal_pose.y, msg.goal_pose.yaw};
+  out.robot_radius = msg.robot_radius;
+  out.inflation_radius = msg.inflation_radius;
+  out.cost_scaling_factor = msg.cost_scaling_factor;
+  out.costmap = msg.costmap;
+  out.goal_tolerance = msg.goal_tolerance;
+  out.smooth = msg.smooth;
 }
 
 void to_c(const PlanReplyMsg& msg, rstar_PlanReply& out) {
@@ -215,6 +232,16 @@ void to_c(const PlanReplyMsg& msg, rstar_PlanReply& out) {
   out.queue_wait_us = msg.queue_wait_us;
   copy_string(out.server_id, msg.server_id, "server id");
   out.transit_us = msg.transit_us;
+  if (msg.poses.size() > kMaxPathCells) {
+    throw std::length_error("reply has " + std::to_string(msg.poses.size()) +
+                            " poses; the wire allows " + std::to_string(kMaxPathCells));
+  }
+  borrow(out.poses, msg.poses.data(), msg.poses.size());
+  out.start_used = {msg.start_used.x, msg.start_used.y};
+  out.goal_used = {msg.goal_used.x, msg.goal_used.y};
+  out.planned_length = msg.planned_length;
+  out.smoothing_us = msg.smoothing_us;
+  cut_string(out.note, msg.note);
 }
 
 void to_c(const CancelMsg& msg, rstar_Cancel& out) {
@@ -271,6 +298,15 @@ Validation from_c(const rstar_PlanRequest& in, PlanRequestMsg& out) {
   out.diagonal = raw_bool(in.corner_cutting) ? core::DiagonalRule::corner_cutting
                                              : core::DiagonalRule::no_corner_cutting;
   out.timeout_ms = in.timeout_ms;
+  out.use_poses = raw_bool(in.use_poses);
+  out.start_pose = {in.start_pose.x, in.start_pose.y, in.start_pose.yaw};
+  out.goal_pose = {in.goal_pose.x, in.goal_pose.y, in.goal_pose.yaw};
+  out.robot_radius = in.robot_radius;
+  out.inflation_radius = in.inflation_radius;
+  out.cost_scaling_factor = in.cost_scaling_factor;
+  out.costmap = raw_bool(in.costmap);
+  out.goal_tolerance = in.goal_tolerance;
+  out.smooth = raw_bool(in.smooth);
 
   switch (const std::int32_t a = raw_enum(in.algorithm)) {
     case rstar_ALGORITHM_RSTAR:
@@ -345,6 +381,11 @@ Validation from_c(const rstar_PlanReply& in, PlanReplyMsg& out) {
   out.queue_wait_us = in.queue_wait_us;
   out.server_id = read_string(in.server_id);
   out.transit_us = in.transit_us;
+  out.start_used = {in.start_used.x, in.start_used.y};
+  out.goal_used = {in.goal_used.x, in.goal_used.y};
+  out.planned_length = in.planned_length;
+  out.smoothing_us = in.smoothing_us;
+  out.note = read_string(in.note);
 
   const std::int32_t status = raw_enum(in.status);
   if (status < rstar_STATUS_OK || status > rstar_STATUS_FORBIDDEN) {
@@ -365,6 +406,18 @@ Validation from_c(const rstar_PlanReply& in, PlanReplyMsg& out) {
   // core::Cell is trivially copyable, just not trivial (it has default member values).
   if (n > 0)
     std::memcpy(static_cast<void*>(out.path.data()), in.path._buffer, n * sizeof(rstar_Cell));
+  const std::uint32_t poses = in.poses._length;
+  if (poses > kMaxPathCells || (poses > 0 && in.poses._buffer == nullptr)) {
+    return Validation::fail(
+        StatusCode::malformed,
+        "reply claims " + std::to_string(poses) + " poses but carries " +
+            (in.poses._buffer == nullptr ? "none" : "more than the wire allows"));
+  }
+  out.poses.resize(poses);
+  if (poses > 0) {
+    std::memcpy(static_cast<void*>(out.poses.data()), in.poses._buffer,
+                poses * sizeof(rstar_Pose2D));
+  }
   return {};
 }
 

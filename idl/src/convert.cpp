@@ -7,6 +7,7 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "rstar/core/map_io.hpp"
 
@@ -133,15 +134,93 @@ Validation validate(const core::Grid& grid, const core::Query& query) {
   return Validation::fail(to_wire(status), std::move(message));
 }
 
+GridPlacement placement_of(const OccupancyGridMsg& grid) {
+  return {static_cast<double>(grid.resolution), {grid.origin_x, grid.origin_y, grid.origin_yaw}};
+}
+
+Checked<RobotRequest> to_robot(const PlanRequestMsg& msg, const GridPlacement& placement) {
+  RobotRequest r;
+  r.use_poses = msg.use_poses;
+  r.start_pose = msg.start_pose;
+  r.goal_pose = msg.goal_pose;
+  r.robot_radius = msg.robot_radius;
+  r.inflation_radius = msg.inflation_radius;
+  r.cost_scaling_factor = msg.cost_scaling_factor;
+  r.costmap = msg.costmap;
+  r.goal_tolerance = msg.goal_tolerance;
+  r.smooth = msg.smooth;
+  r.placement = placement;
+  if (msg.use_poses) {
+    for (const auto& [name, p] :
+         {std::pair{"start_pose", msg.start_pose}, std::pair{"goal_pose", msg.goal_pose}}) {
+      if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.yaw)) {
+        return Validation::fail(StatusCode::malformed, std::string(name) + " (" + num(p.x) + ", " +
+                                                           num(p.y) + ", " + num(p.yaw) +
+                                                           ") is not finite");
+      }
+    }
+  }
+  const double res = placement.resolution;
+  const bool placed = std::isfinite(res) && res > 0 && std::isfinite(placement.origin.x) &&
+                      std::isfinite(placement.origin.y) && std::isfinite(placement.origin.yaw);
+  const double max_m = placed ? kMaxRadiusCells * res : 0;
+  for (const auto& [name, v] : {std::pair{"robot_radius", msg.robot_radius},
+                                std::pair{"inflation_radius", msg.inflation_radius},
+                                std::pair{"goal_tolerance", msg.goal_tolerance}}) {
+    if (!std::isfinite(v)) {
+      return Validation::fail(StatusCode::malformed, std::string(name) + " is not finite");
+    }
+    if (v < 0) {
+      return Validation::fail(StatusCode::invalid_params,
+                              std::string(name) + " " + num(v) + " m is negative (0 = none)");
+    }
+    if (v > 0 && !placed) {
+      return Validation::fail(StatusCode::invalid_params,
+                              std::string(name) + " " + num(v) +
+                                  " m needs the grid's resolution (metres per cell, > 0) and a "
+                                  "finite origin; the grid has resolution " +
+                                  num(res));
+    }
+    if (v > max_m) {
+      return Validation::fail(StatusCode::invalid_params, std::string(name) + " " + num(v) +
+                                                              " m is over " + num(kMaxRadiusCells) +
+                                                              " cells of " + num(res) + " m (" +
+                                                              num(max_m) + " m)");
+    }
+  }
+  if (!std::isfinite(msg.cost_scaling_factor)) {
+    return Validation::fail(StatusCode::malformed, "cost_scaling_factor is not finite");
+  }
+  if (msg.cost_scaling_factor < 0 || msg.cost_scaling_factor > kMaxCostScaling) {
+    return Validation::fail(StatusCode::invalid_params,
+                            "cost_scaling_factor " + num(msg.cost_scaling_factor) +
+                                " per metre is outside 0.." + num(kMaxCostScaling) +
+                                " (0 = no inflation cost)");
+  }
+  if (msg.use_poses && !placed) {
+    return Validation::fail(StatusCode::invalid_params,
+                            "use_poses needs the grid's resolution (metres per cell, > 0) and a "
+                            "finite origin; the grid has resolution " +
+                                num(res) + ": send the map's resolution and origin, or cells");
+  }
+  return r;
+}
+
 Checked<PlanJob> to_job(const PlanRequestMsg& msg, const Limits& limits, const MapLookup& lookup) {
   PlanJob job;
+  GridPlacement placement;
   if (const auto* inline_grid = std::get_if<OccupancyGridMsg>(&msg.grid)) {
     auto grid = to_grid(*inline_grid, limits);
     if (!grid) return grid.problem();
     job.grid = std::make_shared<const core::Grid>(std::move(grid).value());
+    placement = placement_of(*inline_grid);
   } else {
     const auto& ref = std::get<MapRefMsg>(msg.grid);
-    if (lookup) job.grid = lookup(ref);
+    if (lookup) {
+      HeldGrid held = lookup(ref);
+      job.grid = std::move(held.grid);
+      placement = held.placement;
+    }
     if (!job.grid) {
       return Validation::fail(
           StatusCode::unknown_map,
@@ -153,6 +232,10 @@ Checked<PlanJob> to_job(const PlanRequestMsg& msg, const Limits& limits, const M
   auto query = to_query(msg);
   if (!query) return query.problem();
   job.query = std::move(query).value();
+  auto robot = to_robot(msg, placement);
+  if (!robot) return robot.problem();
+  job.robot = std::move(robot).value();
+  if (job.robot.chooses_endpoints()) return job;
   if (Validation v = validate(*job.grid, job.query); !v.ok()) return v;
   return job;
 }

@@ -7,8 +7,10 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <utility>
 
 #include "rstar/core/grid.hpp"
+#include "rstar/core/map_frame.hpp"
 #include "rstar/core/planner.hpp"
 #include "rstar/wire/messages.hpp"
 
@@ -38,15 +40,68 @@ Checked<core::Query> to_query(const PlanRequestMsg& msg);
 /// or ok.
 Validation validate(const core::Grid& grid, const core::Query& query);
 
-/// The server's map store: the grid a reference names, or nullptr when it has none.
-using MapLookup = std::function<std::shared_ptr<const core::Grid>(const MapRefMsg&)>;
+/// Where a grid lies in the map frame (OccupancyGrid's resolution and origin); resolution 0 =
+/// unknown (no poses).
+struct GridPlacement {
+  double resolution = 0;
+  core::Pose2D origin;
+  friend bool operator==(const GridPlacement&, const GridPlacement&) = default;
+};
+GridPlacement placement_of(const OccupancyGridMsg& grid);
+
+/// A grid the server holds, with its placement.
+struct HeldGrid {
+  HeldGrid(std::shared_ptr<const core::Grid> g = nullptr,  // NOLINT: implicit by design
+           GridPlacement p = {})
+      : grid(std::move(g)), placement(p) {}
+  std::shared_ptr<const core::Grid> grid;
+  GridPlacement placement;
+};
+
+/// The server's map store: the grid a reference names, or a null grid when it has none.
+using MapLookup = std::function<HeldGrid(const MapRefMsg&)>;
+
+/// The bounds of a request's metric members: radius, inflation and tolerance at most this many
+/// cells of the grid's resolution; the cost scaling factor at most kMaxCostScaling per metre.
+inline constexpr double kMaxRadiusCells = 1000;
+inline constexpr double kMaxCostScaling = 1e6;
+
+/// A request's robot-ready members (issue 16), checked; all zero = a plan between the cells.
+struct RobotRequest {
+  bool use_poses = false;
+  core::Pose2D start_pose;
+  core::Pose2D goal_pose;
+  double robot_radius = 0;  ///< metres
+  double inflation_radius = 0;
+  double cost_scaling_factor = 0;
+  bool costmap = false;
+  double goal_tolerance = 0;  ///< metres
+  bool smooth = false;
+  GridPlacement placement;  ///< the grid's (inline, or the held Map's)
+
+  /// True when the server chooses the cells planned between (poses, a goal tolerance): the
+  /// request's cells are then not checked before planning.
+  bool chooses_endpoints() const { return use_poses || goal_tolerance > 0; }
+  /// True when any member asks for more than a plan between the cells.
+  bool any() const {
+    return chooses_endpoints() || robot_radius > 0 || inflation_radius > 0 || costmap || smooth;
+  }
+};
+
+/// The robot members of a request, checked against the grid's placement. malformed: a pose or
+/// metric member that is not finite; invalid_params: a negative radius, inflation, scaling or
+/// tolerance, one over its bound (kMaxRadiusCells cells, kMaxCostScaling), or poses / a metric
+/// member > 0 on a grid whose resolution is not > 0.
+Checked<RobotRequest> to_robot(const PlanRequestMsg& msg, const GridPlacement& placement);
 
 /// A request made ready to plan: its grid (inline: to_grid; by reference: lookup, unknown_map
-/// when it finds nothing or there is no lookup), to_query and validate, in that order; the first
-/// problem wins.
+/// when it finds nothing or there is no lookup), to_query, to_robot and validate, in that order;
+/// the first problem wins. When robot.chooses_endpoints(), validate is left to the planner (it
+/// runs again in Engine::plan, on the cells the server chose).
 struct PlanJob {
   std::shared_ptr<const core::Grid> grid;
   core::Query query;
+  RobotRequest robot;
 };
 Checked<PlanJob> to_job(const PlanRequestMsg& msg, const Limits& limits = {},
                         const MapLookup& lookup = {});
@@ -64,8 +119,9 @@ PlanReplyMsg to_reply(const Guid& client_id, std::uint64_t request_id, const Val
 OccupancyGridMsg to_occupancy(const core::Grid& grid);
 
 /// A request for the query on the given grid source; client_id is left zero (RequestWriter fills
-/// it in). Throws std::invalid_argument for a cost model the wire cannot carry (a scale other than
-/// 1 unless octile, or costs beyond int32). record_states is not carried.
+/// it in); the robot members are left zero (the caller sets them). Throws std::invalid_argument for
+/// a cost model the wire cannot carry (a scale other than 1 unless octile, or costs beyond int32).
+/// record_states is not carried.
 PlanRequestMsg to_request(const core::Query& query, std::variant<OccupancyGridMsg, MapRefMsg> grid,
                           std::uint64_t request_id, std::uint32_t timeout_ms = 0);
 

@@ -15,6 +15,7 @@
 
 #include "rstar/core/cost_model.hpp"
 #include "rstar/core/grid.hpp"
+#include "rstar/core/map_frame.hpp"
 #include "rstar/core/planner.hpp"
 #include "rstar/core/status.hpp"
 
@@ -109,6 +110,17 @@ struct PlanRequestMsg {
   CostSpecMsg costs;
   core::DiagonalRule diagonal = core::DiagonalRule::no_corner_cutting;
   std::uint32_t timeout_ms = 0;  ///< 0 = the server's default
+  // Robot-ready plans (issue 16); all zero = a plan between the cells, as before. Poses are in
+  // the map frame (metres, radians) through the grid's origin and resolution.
+  bool use_poses = false;  ///< plan between the poses; start and goal are ignored
+  core::Pose2D start_pose;
+  core::Pose2D goal_pose;          ///< its yaw becomes the last reply pose's
+  double robot_radius = 0;         ///< metres; 0 = a point
+  double inflation_radius = 0;     ///< metres; 0 = no inflation cost
+  double cost_scaling_factor = 0;  ///< per metre
+  bool costmap = false;            ///< values between free and the threshold are costs
+  double goal_tolerance = 0;       ///< metres
+  bool smooth = false;             ///< line-of-sight shortcuts after planning
 
   friend bool operator==(const PlanRequestMsg&, const PlanRequestMsg&) = default;
 };
@@ -136,6 +148,15 @@ struct PlanReplyMsg {
   /// The request's source timestamp to its arrival at the server (two hosts' clocks: only as
   /// good as their synchronisation); -1 when DDS gave no timestamp.
   std::int64_t transit_us = 0;
+  // Robot-ready plans (an older server's reply leaves them empty / zero):
+  /// One per path cell, map frame, each with its segment's yaw; empty unless ok and the grid's
+  /// resolution > 0.
+  std::vector<core::Pose2D> poses;
+  core::Cell start_used;  ///< the cells actually planned between
+  core::Cell goal_used;
+  double planned_length = 0;      ///< the planner's length before smoothing
+  std::int64_t smoothing_us = 0;  ///< not part of telemetry.time_us
+  std::string note;  ///< what the server chose (a moved goal, a start led out of the band)
 };
 
 /// A map servers hold so that requests can name it (rstar::Map, keyed by map_id).
