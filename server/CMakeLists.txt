@@ -7,6 +7,7 @@ add_library(rstar_server
   src/admission.cpp
   src/job_board.cpp
   src/workers.cpp
+  src/robot.cpp
   src/replies.cpp
   src/clients.cpp
   src/counters.cpp

@@ -82,10 +82,18 @@ void Admission::admit(const wire::Received<wire::PlanRequestMsg>& sample, bool s
   // workspace up to the engine's bound for this grid.
   MemoryLedger& memory = parts_.memory;
   const bool inline_grid = std::holds_alternative<wire::OccupancyGridMsg>(msg.grid);
+  // A reply's poses add 24 B per path cell (robot.hpp), smoothing's waypoints and dense path
+  // 16 B more; a path that fits a reply has at most max_path_cells cells.
+  const std::uint64_t path_cells =
+      std::min<std::uint64_t>(checked->grid->cell_count(), limits_.max_path_cells);
+  const std::uint64_t per_path_cell =
+      (checked->robot.placement.resolution > 0 ? sizeof(core::Pose2D) : 0) +
+      (checked->robot.smooth ? 2 * sizeof(core::Cell) : 0);
   const MemoryLedger::Need need{
       inline_grid ? checked->grid->padded_size() : 0,
       core::Engine::workspace_bound(static_cast<std::size_t>(checked->grid->width()),
-                                    static_cast<std::size_t>(checked->grid->height()))};
+                                    static_cast<std::size_t>(checked->grid->height())) +
+          path_cells * per_path_cell};
   std::unique_ptr<MemoryLedger::Charge> charge;
   switch (memory.reserve(need, maps.bytes(), charge)) {
     case MemoryLedger::Verdict::fits:
@@ -115,6 +123,7 @@ void Admission::admit(const wire::Received<wire::PlanRequestMsg>& sample, bool s
   job->transit_us = transit_us;
   job->grid = std::move(checked->grid);
   job->query = std::move(checked->query);
+  job->robot = std::move(checked->robot);
   job->received = now;
   job->timeout_ms = msg.timeout_ms == 0 ? options.default_timeout_ms
                                         : std::min(msg.timeout_ms, options.max_timeout_ms);

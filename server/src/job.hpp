@@ -13,6 +13,7 @@
 #include "memory_ledger.hpp"
 #include "rstar/core/grid.hpp"
 #include "rstar/core/planner.hpp"
+#include "rstar/wire/convert.hpp"
 #include "rstar/wire/messages.hpp"
 
 namespace rstar::server {
@@ -30,6 +31,8 @@ struct Job {
   JobKey key;
   std::shared_ptr<const core::Grid> grid;
   core::Query query;
+  /// The request's robot-ready members (poses, tolerance, smoothing; robot.hpp plans them).
+  wire::RobotRequest robot;
   Clock::time_point received;  ///< taken from DDS
   Clock::time_point deadline;  ///< received + the request's timeout (clamped)
   std::uint32_t timeout_ms = 0;

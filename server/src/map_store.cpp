@@ -118,6 +118,7 @@ MapStore::Update MapStore::apply(const wire::Received<wire::MapMsg>& sample,
         std::string(wire::to_string(grid.problem().code)) + ": " + grid.problem().message;
   } else {
     entry.grid = std::make_shared<const core::Grid>(std::move(grid).value());
+    entry.placement = wire::placement_of(msg.grid);
   }
   const std::uint32_t old_version = replacing ? old->second.version : 0;
   if (entry.grid) {
@@ -137,11 +138,11 @@ MapStore::Update MapStore::apply(const wire::Received<wire::MapMsg>& sample,
   return u;
 }
 
-std::shared_ptr<const core::Grid> MapStore::find(const wire::MapRefMsg& ref) const {
+wire::HeldGrid MapStore::find(const wire::MapRefMsg& ref) const {
   const auto it = maps_.find(ref.map_id);
-  if (it == maps_.end()) return nullptr;
-  if (ref.version != 0 && ref.version != it->second.version) return nullptr;
-  return it->second.grid;
+  if (it == maps_.end()) return {};
+  if (ref.version != 0 && ref.version != it->second.version) return {};
+  return {it->second.grid, it->second.placement};
 }
 
 std::string MapStore::describe_miss(const wire::MapRefMsg& ref) const {

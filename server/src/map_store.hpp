@@ -55,7 +55,8 @@ class MapStore {
                const std::set<ParticipantId>& live);
 
   /// The grid a reference names: version 0 = the version held, otherwise exactly that version.
-  std::shared_ptr<const core::Grid> find(const wire::MapRefMsg& ref) const;
+  /// (With its placement: the Map's resolution and origin.)
+  wire::HeldGrid find(const wire::MapRefMsg& ref) const;
   /// Why find(ref) found nothing, with the versions this server holds.
   std::string describe_miss(const wire::MapRefMsg& ref) const;
 
@@ -71,8 +72,9 @@ class MapStore {
   struct Entry {
     std::uint32_t version = 0;
     std::shared_ptr<const core::Grid> grid;  ///< nullptr when refused
-    std::string refused;                     ///< why, when refused
-    std::optional<ParticipantId> owner;      ///< who published it first
+    wire::GridPlacement placement;
+    std::string refused;                 ///< why, when refused
+    std::optional<ParticipantId> owner;  ///< who published it first
   };
   void count_owner(const Entry& e, int delta);
   void publish_counts();

@@ -11,6 +11,7 @@
 #include <utility>
 
 #include "ids.hpp"
+#include "robot.hpp"
 
 namespace rstar::server {
 namespace {
@@ -133,11 +134,12 @@ wire::PlanReplyMsg Workers::plan(core::Engine& engine, Job& job, Clock::time_poi
   const JobKey& key = job.key;
   const std::string waited = std::to_string(micros(started - job.received) / 1000) + " ms";
   const core::Budget budget{job.deadline, UINT64_MAX, job.stop.get_token()};
-  core::PlanResult result;
+  RobotPlan planned;
+  core::PlanResult& result = planned.result;
   if (job.stop.stop_requested()) {
     result.status = core::Status::cancelled;  // between pop() and here: the search would not see
   } else {                                    // it on a grid smaller than its check interval
-    result = engine.plan(*job.grid, job.query, budget);
+    planned = plan_for_robot(engine, *job.grid, job.query, job.robot, budget);
   }
   if (result.status == core::Status::timeout) {
     result.message = "deadline of " + std::to_string(job.timeout_ms) + " ms reached after " +
@@ -145,6 +147,7 @@ wire::PlanReplyMsg Workers::plan(core::Engine& engine, Job& job, Clock::time_poi
                      waited + " queued (" + result.message + ")";
   }
   wire::PlanReplyMsg reply = wire::to_reply(ids_of(key), std::move(result), parts_.limits);
+  add_robot_members(std::move(planned), reply);
   if (reply.status == StatusCode::cancelled && job.stopped_for_shutdown.load()) {
     reply.status = StatusCode::shutting_down;
     reply.message = "server '" + parts_.options.server_id +

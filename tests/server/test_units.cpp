@@ -351,25 +351,25 @@ struct Store : MapStore {
 TEST(MapStore, HoldsTheNewestVersionAndSaysWhatItHolds) {
   Store store(wire::Limits{1000, 100});
   EXPECT_EQ(store.apply(anyone("lab", 1, 10)).kind, MapStore::Update::Kind::stored);
-  EXPECT_NE(store.find({"lab", 0}), nullptr);
-  EXPECT_NE(store.find({"lab", 1}), nullptr);
-  EXPECT_EQ(store.find({"lab", 2}), nullptr);
+  EXPECT_NE(store.find({"lab", 0}).grid, nullptr);
+  EXPECT_NE(store.find({"lab", 1}).grid, nullptr);
+  EXPECT_EQ(store.find({"lab", 2}).grid, nullptr);
   const auto replaced = store.apply(anyone("lab", 2, 12));
   EXPECT_EQ(replaced.kind, MapStore::Update::Kind::replaced);
   EXPECT_THAT(replaced.message, HasSubstr("replaces version 1"));
-  EXPECT_EQ(store.find({"lab", 0})->width(), 12);
-  EXPECT_EQ(store.find({"lab", 1}), nullptr);
+  EXPECT_EQ(store.find({"lab", 0}).grid->width(), 12);
+  EXPECT_EQ(store.find({"lab", 1}).grid, nullptr);
   EXPECT_THAT(store.describe_miss({"lab", 1}), HasSubstr("holds version 2"));
   EXPECT_EQ(store.size(), 1u);
 
   // Over the limits: refused, and a request for it is told why.
   EXPECT_EQ(store.apply(anyone("big", 1, 40)).kind, MapStore::Update::Kind::refused);
-  EXPECT_EQ(store.find({"big", 0}), nullptr);
+  EXPECT_EQ(store.find({"big", 0}).grid, nullptr);
   EXPECT_THAT(store.describe_miss({"big", 0}), HasSubstr("refused: grid_too_large"));
   EXPECT_THAT(store.describe_miss({"yard", 0}), HasSubstr("it holds 'lab' version 2"));
 
   EXPECT_EQ(store.apply(anyone("lab", 0, 1, false)).kind, MapStore::Update::Kind::removed);
-  EXPECT_EQ(store.find({"lab", 0}), nullptr);
+  EXPECT_EQ(store.find({"lab", 0}).grid, nullptr);
   EXPECT_THAT(store.describe_miss({"lab", 0}), HasSubstr("holds no maps"));
 }
 
@@ -386,7 +386,7 @@ TEST(MapStore, HoldsAtMostItsLimitOfGridsAndRemembersAtMostItsLimitOfIds) {
   // Withdrawing one makes room for a new one (the refused id included).
   EXPECT_EQ(store.apply(anyone("m1", 0, 1, false)).kind, MapStore::Update::Kind::removed);
   EXPECT_EQ(store.apply(anyone("extra", 2, 4)).kind, MapStore::Update::Kind::replaced);
-  EXPECT_NE(store.find({"extra", 0}), nullptr);
+  EXPECT_NE(store.find({"extra", 0}).grid, nullptr);
   EXPECT_EQ(store.apply(anyone("m1", 1, 4)).kind, MapStore::Update::Kind::refused);
   // Ids, refused ones included, stop at kMaxIds: then a new id is not remembered.
   for (std::size_t i = store.ids(); i < MapStore::kMaxIds; ++i)
@@ -420,7 +420,7 @@ TEST(MapStore, AnIdBelongsToItsFirstPublisherWhileThatPublisherLives) {
   // A writer DDS no longer knows cannot either, while the owner lives.
   EXPECT_EQ(store.apply(map_sample("lab", 9, 12), std::nullopt, both).kind,
             MapStore::Update::Kind::refused);
-  EXPECT_EQ(store.find({"lab", 0})->width(), 10);
+  EXPECT_EQ(store.find({"lab", 0}).grid->width(), 10);
   // The owner replaces its own.
   EXPECT_EQ(store.apply(map_sample("lab", 2, 11), robot, both).kind,
             MapStore::Update::Kind::replaced);
@@ -428,7 +428,7 @@ TEST(MapStore, AnIdBelongsToItsFirstPublisherWhileThatPublisherLives) {
   const std::set<ParticipantId> only_other = {other};
   EXPECT_EQ(store.apply(map_sample("lab", 3, 12), other, only_other).kind,
             MapStore::Update::Kind::replaced);
-  EXPECT_EQ(store.find({"lab", 0})->width(), 12);
+  EXPECT_EQ(store.find({"lab", 0}).grid->width(), 12);
   EXPECT_EQ(store.apply(map_sample("lab", 4, 12), robot, both).kind,
             MapStore::Update::Kind::refused);
 }

@@ -1,0 +1,67 @@
+#pragma once
+// Robot-ready requests (issue 16): the frame, the endpoints and the smoothing around
+// core::Engine::plan. A worker hands a job's grid, query and robot members here and gets the
+// plan with the reply's robot members. A request without robot members plans exactly as before
+// (one Engine::plan on the request's grid and cells); its reply gains poses when the grid has a
+// resolution.
+//
+// The way of a robot request: the planning grid is prepared (planning_grid); poses become cells
+// through core::MapFrame (row 0 at the origin, nav_msgs/OccupancyGrid's order: a client sends a
+// map_server image flipped into that order); the start is led out of the footprint band
+// (core::choose_start, its exit prepended with core::with_exit); the goal is kept or moved within
+// the tolerance (core::choose_goal), and on no_path the next connected piece's candidate is
+// planned, all within the request's one budget; the path is smoothed (core::smooth_path) on the
+// grid the plan used, under the query's diagonal rule; poses are the MapFrame poses of the path.
+//
+// Called by the worker threads; no state.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "rstar/core/grid.hpp"
+#include "rstar/core/map_frame.hpp"
+#include "rstar/core/planner.hpp"
+#include "rstar/wire/convert.hpp"
+#include "rstar/wire/messages.hpp"
+
+namespace rstar::server {
+
+/// The grids of one request: the map's obstacles (raw) and the grid the plan uses (inflated by
+/// the footprint); the footprint band is the cells free in raw and blocked in inflated.
+struct PlanningGrid {
+  const core::Grid* raw = nullptr;
+  const core::Grid* inflated = nullptr;
+};
+
+/// The planning grid for a request's robot members: today the request's grid itself for both.
+/// invalid_params for a footprint, an inflation or a costmap (kNotSupportedYet), which this
+/// server does not plan yet.
+wire::Checked<PlanningGrid> planning_grid(const core::Grid& grid, const wire::RobotRequest& robot);
+inline constexpr const char* kNotSupportedYet =
+    "robot_radius / inflation / costmap are not supported by this server yet";
+
+/// A plan with the reply's robot members.
+struct RobotPlan {
+  /// The whole path (a start's exit, the plan, smoothed when asked) and its telemetry:
+  /// telemetry.length is the smoothed length when smoothed, telemetry.time_us planning only
+  /// (every goal candidate tried).
+  core::PlanResult result;
+  std::vector<core::Pose2D> poses;  ///< empty unless ok and the grid has a resolution
+  core::Cell start_used;
+  core::Cell goal_used;
+  double planned_length = 0;  ///< straight + √2 · diagonal moves of the unsmoothed path
+  std::int64_t smoothing_us = 0;
+  std::string note;
+};
+
+/// Plans `query` on `grid` with the robot members (see the top of this file). Planning outcomes
+/// are in result.status; throws only what Engine::plan throws.
+RobotPlan plan_for_robot(core::Engine& engine, const core::Grid& grid, core::Query query,
+                         const wire::RobotRequest& robot, const core::Budget& budget);
+
+/// Moves the robot members into a reply that wire::to_reply made from plan.result: poses only
+/// when the reply is ok (a path too long for a reply is not sent, nor are its poses).
+void add_robot_members(RobotPlan&& plan, wire::PlanReplyMsg& reply);
+
+}  // namespace rstar::server
