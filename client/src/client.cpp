@@ -278,6 +278,7 @@ struct Client::Impl {
     // Throws std::invalid_argument for a cost model the wire cannot carry.
     auto msg = std::make_shared<wire::PlanRequestMsg>(
         wire::to_request(request.query, detail::to_wire_grid(request.grid), 0, planning_ms));
+    detail::add_robot(request, *msg);
     msg->client_id = id;
 
     Pending p;

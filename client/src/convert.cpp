@@ -92,6 +92,26 @@ wire::OccupancyGridMsg to_wire(const OccupancyGrid& grid) {
   return msg;
 }
 
+void add_robot(const Request& request, wire::PlanRequestMsg& msg) {
+  const RobotOptions& r = request.robot;
+  msg.use_poses = r.use_poses;
+  msg.start_pose = r.start_pose;
+  msg.goal_pose = r.goal_pose;
+  msg.robot_radius = r.robot_radius;
+  msg.inflation_radius = r.inflation_radius;
+  msg.cost_scaling_factor = r.cost_scaling_factor;
+  msg.costmap = r.costmap;
+  msg.goal_tolerance = r.goal_tolerance;
+  msg.smooth = r.smooth;
+  if (std::holds_alternative<core::Grid>(request.grid)) {
+    auto& grid = std::get<wire::OccupancyGridMsg>(msg.grid);
+    grid.resolution = static_cast<float>(request.grid_resolution);
+    grid.origin_x = request.grid_origin.x;
+    grid.origin_y = request.grid_origin.y;
+    grid.origin_yaw = request.grid_origin.yaw;
+  }
+}
+
 std::variant<wire::OccupancyGridMsg, wire::MapRefMsg> to_wire_grid(const GridSource& grid) {
   if (const auto* g = std::get_if<core::Grid>(&grid)) {
     OccupancyGrid values = to_occupancy(*g);
@@ -151,6 +171,12 @@ Result to_result(wire::PlanReplyMsg&& reply) {
   r.queue_wait = std::chrono::microseconds(reply.queue_wait_us);
   r.server_id = std::move(reply.server_id);
   r.transit = std::chrono::microseconds(reply.transit_us);
+  r.poses = std::move(reply.poses);
+  r.start_used = reply.start_used;
+  r.goal_used = reply.goal_used;
+  r.planned_length = reply.planned_length;
+  r.smoothing = std::chrono::microseconds(reply.smoothing_us);
+  r.note = std::move(reply.note);
   return r;
 }
 

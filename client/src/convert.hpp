@@ -15,6 +15,9 @@ Status from_wire(wire::StatusCode code);
 /// core grid are computed row by row).
 std::variant<wire::OccupancyGridMsg, wire::MapRefMsg> to_wire_grid(const GridSource& grid);
 wire::OccupancyGridMsg to_wire(const OccupancyGrid& grid);
+/// The request's robot members into msg, and for a core::Grid source its placement
+/// (Request::grid_resolution, grid_origin) into msg's inline grid.
+void add_robot(const Request& request, wire::PlanRequestMsg& msg);
 
 /// Why the wire could not carry this grid source, or empty: a grid over the wire's cell bound is
 /// grid_too_large, values that disagree with the size or a bad map id malformed.

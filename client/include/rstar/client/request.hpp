@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "rstar/core/grid.hpp"
+#include "rstar/core/map_frame.hpp"
 #include "rstar/core/planner.hpp"
 #include "rstar/core/status.hpp"
 
@@ -52,8 +53,9 @@ std::optional<core::Status> to_core(Status status);
 bool is_retryable(Status status);
 
 /// An occupancy grid as nav_msgs/OccupancyGrid carries it: row-major values, row 0 first,
-/// 0..100 the probability of occupancy in percent, -1 unknown. Resolution and origin are carried
-/// for the receiver's information; planning is in cells.
+/// 0..100 the probability of occupancy in percent, -1 unknown. Planning is in cells; resolution
+/// and origin place the grid in the map frame for pose requests and the reply's poses (row 0 at
+/// the origin, rows along the origin's +y: a map_server image's rows go the other way, flip them).
 struct OccupancyGrid {
   std::int32_t width = 0;
   std::int32_t height = 0;
@@ -80,6 +82,23 @@ struct MapRef {
 /// map published earlier (Client::publish_map, or any other publisher of the map topic).
 using GridSource = std::variant<core::Grid, OccupancyGrid, MapRef>;
 
+/// What a robot asks beyond a plan between two cells (issue 16; PlanRequest's robot members).
+/// All zero = a plan between query.start and query.goal, as before. Metric members need the
+/// grid's resolution (OccupancyGrid::resolution, Request::grid_resolution or the Map's).
+struct RobotOptions {
+  /// Plan between start_pose and goal_pose (map frame, metres / radians, through the grid's
+  /// origin and resolution); query.start and query.goal are then ignored.
+  bool use_poses = false;
+  core::Pose2D start_pose;
+  core::Pose2D goal_pose;          ///< its yaw becomes the last reply pose's
+  double robot_radius = 0;         ///< metres; 0 = a point
+  double inflation_radius = 0;     ///< metres; 0 = no inflation cost
+  double cost_scaling_factor = 0;  ///< per metre
+  bool costmap = false;            ///< occupancy between free and the threshold are traversal costs
+  double goal_tolerance = 0;       ///< metres: a blocked goal may move to a free cell this close
+  bool smooth = false;             ///< line-of-sight shortcuts after planning
+};
+
 /// One planning problem.
 struct Request {
   /// Start, goal, algorithm and parameters. record_states is not carried.
@@ -92,6 +111,12 @@ struct Request {
   /// 0: the client numbers the request. Otherwise an id from Client::new_request_id(), so that
   /// the caller can cancel the request while it is in flight.
   std::uint64_t id = 0;
+  RobotOptions robot;
+  /// For a grid given as a core::Grid (which has no placement): metres per cell (0 = none) and
+  /// the pose of cell (0,0)'s outer corner, row 0 at the origin. An OccupancyGrid carries its
+  /// own; a Map the servers hold, the Map's.
+  double grid_resolution = 0;
+  core::Pose2D grid_origin;
 };
 
 /// How a request ended, and what came back with it.
@@ -121,6 +146,15 @@ struct Result {
   /// arrival at the server (the server's clock): only as exact as the two clocks agree; -1 when
   /// the server could not tell, 0 from a server that predates it. A large inline grid shows here.
   std::chrono::microseconds transit{0};
+  // Robot-ready plans (empty / zero from a server that predates them):
+  /// One per path cell, map frame, with the yaw of its segment; empty unless ok and the grid has
+  /// a resolution.
+  std::vector<core::Pose2D> poses;
+  core::Cell start_used;  ///< the cells the server planned between
+  core::Cell goal_used;
+  double planned_length = 0;  ///< the planner's length before smoothing (cells)
+  std::chrono::microseconds smoothing{0};
+  std::string note;  ///< what the server chose for the robot (a moved goal, a start led out)
 
   bool ok() const { return status == Status::ok; }
 };
