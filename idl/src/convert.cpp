@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <limits>
 #include <stdexcept>
@@ -134,8 +135,22 @@ Validation validate(const core::Grid& grid, const core::Query& query) {
   return Validation::fail(to_wire(status), std::move(message));
 }
 
+/// The wire's float resolution as the decimal it was written from: the shortest decimal that
+/// reads back as the same float (0.05f is 0.0500000007; a pose at 2.0 m would land one cell short
+/// of the 40th boundary by that error).
+double decimal_resolution(float resolution) {
+  if (!std::isfinite(resolution)) return static_cast<double>(resolution);
+  for (int digits = 1; digits <= 9; ++digits) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.*g", digits, static_cast<double>(resolution));
+    const double value = std::strtod(buf, nullptr);
+    if (static_cast<float>(value) == resolution) return value;
+  }
+  return static_cast<double>(resolution);
+}
+
 GridPlacement placement_of(const OccupancyGridMsg& grid) {
-  return {static_cast<double>(grid.resolution), {grid.origin_x, grid.origin_y, grid.origin_yaw}};
+  return {decimal_resolution(grid.resolution), {grid.origin_x, grid.origin_y, grid.origin_yaw}};
 }
 
 Checked<RobotRequest> to_robot(const PlanRequestMsg& msg, const GridPlacement& placement) {
