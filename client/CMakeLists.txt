@@ -44,7 +44,8 @@ add_library(rstar_client_common STATIC
   common/input.cpp
   common/report.cpp
   common/record_convert.cpp
-  common/picture.cpp)
+  common/picture.cpp
+  common/robot_options.cpp)
 add_library(rstar::client_common ALIAS rstar_client_common)
 target_include_directories(rstar_client_common PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)
 target_link_libraries(rstar_client_common

@@ -9,6 +9,7 @@
 #include "common/connection_options.hpp"
 #include "common/context.hpp"
 #include "common/planner_options.hpp"
+#include "common/robot_options.hpp"
 
 namespace CLI {
 class App;
@@ -22,6 +23,7 @@ struct PlanCommand {
   std::string start;
   std::string goal;
   PlannerOptions planner;
+  RobotCliOptions robot;
   std::string format = "text";
   std::string png;
 };
@@ -31,6 +33,7 @@ struct ScenCommand {
   std::string map;
   std::string scen;  ///< empty: map + ".scen"
   PlannerOptions planner;
+  RobotCliOptions robot;  ///< no poses: a scenario's problems are cells
   std::size_t limit = 0;
   std::string format = "csv";
   std::size_t in_flight = 1;  ///< over DDS: requests sent ahead of the row being printed

@@ -13,6 +13,7 @@
 #include "common/input.hpp"
 #include "common/planner_options.hpp"
 #include "common/report.hpp"
+#include "common/robot_options.hpp"
 #include "common/service.hpp"
 #include "rstar/client/client.hpp"
 #include "rstar/core/planner.hpp"
@@ -37,7 +38,7 @@ void check_problem(const core::ScenarioProblem& p, std::size_t index, const core
 class Remote {
  public:
   Remote(client::Client* service, const core::Grid& grid, const ScenCommand& command)
-      : service_(service), command_(command) {
+      : service_(service), command_(command), robot_(make_robot_options(command.robot)) {
     if (service_ != nullptr) grid_ = client::to_occupancy(grid);  // converted once for all
   }
 
@@ -47,7 +48,9 @@ class Remote {
     for (; sent_ < end; ++sent_) {
       const core::ScenarioProblem& p = problems[sent_];
       const core::Query query = make_query(command_.planner, p.start, p.goal);
-      futures_.push_back(service_->plan_async(make_request(query, grid_, command_.planner),
+      client::Request request = make_request(query, grid_, command_.planner);
+      request.robot = robot_;
+      futures_.push_back(service_->plan_async(std::move(request),
                                               reply_wait(command_.connection, command_.planner)));
     }
   }
@@ -63,6 +66,7 @@ class Remote {
   client::Client* service_;
   const ScenCommand& command_;
   client::GridSource grid_;
+  client::RobotOptions robot_;
   std::deque<std::future<client::Result>> futures_;
   std::size_t sent_ = 0;
 };
@@ -79,6 +83,7 @@ CLI::App* add_scen_command(CLI::App& app, ScenCommand& command) {
   scen->add_option("--scen", command.scen, "Moving AI scenario file (default: MAP.scen)")
       ->check(CLI::ExistingFile);
   add_planner_options(*scen, command.planner);
+  add_robot_options(*scen, command.robot, false);
   scen->add_option("--limit,-n", command.limit, "Run only the first N problems; 0 = all")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
@@ -118,6 +123,17 @@ CLI::App* add_scen_command(CLI::App& app, ScenCommand& command) {
 int run_scen(const ScenCommand& command, Context& context) {
   const bool local = command.connection.local;
   if (!local) check_remote_planner_options(command.planner);
+  if (command.robot.any() && local) {
+    throw InputError(
+        "--radius, --inflation, --costmap, --tolerance and --smooth are planned by the server: "
+        "leave out --local");
+  }
+  if (command.robot.radius > 0 || !command.robot.inflation.empty() || command.robot.tolerance > 0) {
+    throw InputError(
+        "--radius, --inflation and --tolerance are in metres and need a map with a "
+        "resolution; a Moving AI map has none (use plan with a ROS map_server .yaml)");
+  }
+  (void)make_robot_options(command.robot);  // fails before the first row
   const std::string scen_file = command.scen.empty() ? command.map + ".scen" : command.scen;
   const core::Grid grid = load_grid(command.map);
   std::vector<core::ScenarioProblem> problems = load_scenario(scen_file);

@@ -125,6 +125,31 @@ std::string format_number(double value) {
   return {buffer.data(), ptr};
 }
 
+template <class Line>
+void write_robot_text(std::ostream& /*out*/, const Answer& a, Line& line) {
+  const RobotSummary& r = *a.robot;
+  auto pose_text = [](const core::Pose2D& p) {
+    std::ostringstream s;
+    s << std::fixed << std::setprecision(3) << "(" << p.x << ", " << p.y << ", yaw " << p.yaw
+      << ")";
+    return s.str();
+  };
+  line("planned between") << cell_text(r.start_used) << " -> " << cell_text(r.goal_used) << '\n';
+  if (!r.note.empty()) line("note") << r.note << '\n';
+  if (a.result.status != core::Status::ok) return;
+  std::ostringstream fixed;
+  fixed << std::fixed << std::setprecision(4) << r.planned_length;
+  line("planned length") << fixed.str() << " (before smoothing)\n";
+  line("smoothing") << r.smoothing_us << " µs\n";
+  if (r.poses.empty()) {
+    line("poses") << "none (the grid has no resolution)\n";
+  } else {
+    line("poses") << r.poses.size() << " (map frame, metres, radians)\n";
+    line("first pose") << pose_text(r.poses.front()) << '\n';
+    line("last pose") << pose_text(r.poses.back()) << '\n';
+  }
+}
+
 void write_plan_text(std::ostream& out, const Answer& a) {
   const core::PlanResult& r = a.result;
   const core::Telemetry& t = r.telemetry;
@@ -170,6 +195,7 @@ void write_plan_text(std::ostream& out, const Answer& a) {
     line("local peak cells") << t.local_peak_cells << '\n';
   }
   line("time") << t.time_us << " µs\n";
+  if (a.robot != nullptr) write_robot_text(out, a, line);
 }
 
 void write_plan_json(std::ostream& out, const Answer& a) {
@@ -193,6 +219,20 @@ void write_plan_json(std::ostream& out, const Answer& a) {
       list.push_back({c.x, c.y});
     return list.dump();
   };
+  if (a.robot != nullptr) {
+    const RobotSummary& r = *a.robot;
+    json robot;
+    robot["start_used"] = {r.start_used.x, r.start_used.y};
+    robot["goal_used"] = {r.goal_used.x, r.goal_used.y};
+    robot["planned_length"] = r.planned_length;
+    robot["smoothing_us"] = r.smoothing_us;
+    robot["note"] = r.note;
+    text += ",\n  \"robot\": " + robot.dump();
+    json poses = json::array();
+    for (const core::Pose2D& p : r.poses)
+      poses.push_back({p.x, p.y, p.yaw});
+    text += ",\n  \"poses\": " + poses.dump();
+  }
   text += ",\n  \"path\": " + cells_json(a.result.path);
   if (a.query.record_states) text += ",\n  \"states\": " + cells_json(a.result.states);
   out << text << "\n}\n";

@@ -6,26 +6,44 @@
 #include <ostream>
 #include <string>
 #include <string_view>
+#include <vector>
 
+#include "rstar/core/map_frame.hpp"
 #include "rstar/core/map_io.hpp"
 #include "rstar/core/planner.hpp"
 
 namespace rstar::cli {
 
+/// What a server said about a robot-ready request (issue 16): the reply's robot members, cells
+/// in the tool's row order.
+struct RobotSummary {
+  std::vector<core::Pose2D> poses;
+  core::Cell start_used;
+  core::Cell goal_used;
+  double planned_length = 0;
+  std::int64_t smoothing_us = 0;
+  std::string note;
+};
+
 /// One answered query: what was asked, what came back, and core::check_path's verdict on the path
-/// (empty when valid or when there is no path).
+/// (empty when valid or when there is no path); robot when robot options were given.
 struct Answer {
   const core::Query& query;
   const core::PlanResult& result;
   std::string_view path_problem;
+  const RobotSummary* robot = nullptr;
 };
 
 /// Shortest text that reads back as the same double ("0.5", "1.4142135623730951", "12").
 std::string format_number(double value);
 
-/// A readable multi-line summary: status, message, path, telemetry, parameters used.
+/// A readable multi-line summary: status, message, path, telemetry, parameters used; with a robot
+/// summary the cells planned between, the first and last pose, the note, both lengths and the
+/// smoothing time.
 void write_plan_text(std::ostream& out, const Answer& answer);
-/// One JSON object: status, message, every telemetry field, "parameters", "valid", "path".
+/// One JSON object: status, message, every telemetry field, "parameters", "valid", "path"; with
+/// a robot summary "robot" (start_used, goal_used, planned_length, smoothing_us, note) and every
+/// pose in "poses" ([x, y, yaw], metres and radians).
 void write_plan_json(std::ostream& out, const Answer& answer);
 
 /// A scenario row: the problem, its position in the file and the answer.
