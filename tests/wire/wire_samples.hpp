@@ -46,6 +46,15 @@ inline PlanRequestMsg full_request(std::int32_t side = 501) {
   r.costs = {false, 7, 9};
   r.diagonal = core::DiagonalRule::corner_cutting;
   r.timeout_ms = 2500;
+  r.use_poses = true;
+  r.start_pose = {1.25, -2.5, 0.75};
+  r.goal_pose = {3.5, 4.125, -1.5};
+  r.robot_radius = 0.3;
+  r.inflation_radius = 0.55;
+  r.cost_scaling_factor = 3.0;
+  r.costmap = true;
+  r.goal_tolerance = 0.2;
+  r.smooth = true;
   return r;
 }
 
@@ -74,6 +83,14 @@ inline PlanReplyMsg full_reply(const Guid& client, std::uint64_t request_id, std
   t.seed = 15;
   r.queue_wait_us = 16;
   r.server_id = "server-a";
+  for (std::size_t i = 0; i < path_len; ++i) {
+    r.poses.push_back({0.5 * static_cast<double>(i), -0.25 * static_cast<double>(i), 0.1});
+  }
+  r.start_used = {17, 18};
+  r.goal_used = {19, 20};
+  r.planned_length = 21.5;
+  r.smoothing_us = 22;
+  r.note = "goal moved";
   return r;
 }
 

@@ -65,6 +65,12 @@ inline void expect_same_reply(const PlanReplyMsg& a, const PlanReplyMsg& b) {
   expect_same_telemetry(a.telemetry, b.telemetry);
   EXPECT_EQ(a.queue_wait_us, b.queue_wait_us);
   EXPECT_EQ(a.server_id, b.server_id);
+  EXPECT_EQ(a.poses, b.poses);
+  EXPECT_EQ(a.start_used, b.start_used);
+  EXPECT_EQ(a.goal_used, b.goal_used);
+  EXPECT_EQ(a.planned_length, b.planned_length);
+  EXPECT_EQ(a.smoothing_us, b.smoothing_us);
+  EXPECT_EQ(a.note, b.note);
 }
 
 /// Takes from `reader` until `out` holds at least `count` samples or kPatience passes, waiting
