@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <stdlib.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -251,6 +252,88 @@ TEST_F(CliDds, MaxExpansionsIsLocalOnly) {
            "--max-expansions", "10", "--domain", std::to_string(kDomain + 7)});
   EXPECT_EQ(r.code, kExitUsage);
   EXPECT_NE(r.err.find("--max-expansions"), std::string::npos) << r.err;
+}
+
+// The robot options of `plan` reach the request and the reply's robot members come back printed,
+// on a ROS map whose origin is not zero: map_server puts the image's bottom row at the origin, so
+// pose (x, y) lies in pixel column ⌊(x + 1)/0.5⌋ and image row 9 − ⌊(y − 2)/0.5⌋ (20 × 10 pixels
+// of 0.5 m, origin (−1, 2, 0)), computed here by hand.
+TEST_F(CliDds, PlanTakesRobotOptionsOnARosMapAndPrintsThePoses) {
+  constexpr std::uint32_t kRobotDomain = 84;
+  const std::string partition = unique_partition();
+  const auto server = start_server(server_options(kRobotDomain, partition));
+  {
+    std::ofstream yaml(dir_ / "lab.yaml");
+    yaml << "image: lab.pgm\nresolution: 0.5\norigin: [-1.0, 2.0, 0.0]\nnegate: 0\n"
+            "occupied_thresh: 0.65\nfree_thresh: 0.196\n";
+    std::string pixels(200, static_cast<char>(254));
+    pixels[2 * 20 + 15] = 0;  // image row 2, column 15: map (6.75, 5.75)
+    std::ofstream pgm(dir_ / "lab.pgm", std::ios::binary);
+    pgm << "P5\n20 10\n255\n" << pixels;
+  }
+  const std::string yaml = (dir_ / "lab.yaml").string();
+  const std::vector<std::string> base =
+      with({"plan", "--map", yaml, "-a", "astar", "-f", "json"}, service(kRobotDomain, partition));
+
+  // Start (0.1, 2.3): column 2, bottom row 0 = image row 9. Goal (6.6, 5.9) is the blocked pixel
+  // (column 15, image row 2); within 0.6 m the nearest free centre is one pixel away.
+  CliRun r = run(with(base, {"--start-pose", "0.1,2.3", "--goal-pose", "6.6,5.9,1.25",
+                             "--tolerance", "0.6", "--smooth"}));
+  ASSERT_EQ(r.code, kExitOk) << r.err << r.out;
+  const json j = json::parse(r.out);
+  EXPECT_EQ(j["robot"]["start_used"], json::array({2, 9}));
+  const json goal_used = j["robot"]["goal_used"];
+  EXPECT_DOUBLE_EQ(std::hypot(goal_used[0].get<int>() - 15, goal_used[1].get<int>() - 2), 1.0);
+  EXPECT_NE(j["robot"]["note"].get<std::string>().find("is blocked"), std::string::npos);
+  EXPECT_LE(j["length"].get<double>(), j["robot"]["planned_length"].get<double>() + 1e-9);
+  EXPECT_TRUE(j["valid"].get<bool>());
+  const json path = j["path"];
+  const json poses = j["poses"];
+  ASSERT_EQ(poses.size(), path.size());
+  for (std::size_t i = 0; i < path.size(); ++i) {
+    SCOPED_TRACE("pose " + std::to_string(i));
+    const int c = path[i][0].get<int>();
+    const int image_row = path[i][1].get<int>();
+    EXPECT_NEAR(poses[i][0].get<double>(), -1.0 + (c + 0.5) * 0.5, 1e-9);
+    EXPECT_NEAR(poses[i][1].get<double>(), 2.0 + ((9 - image_row) + 0.5) * 0.5, 1e-9);
+  }
+  EXPECT_DOUBLE_EQ(poses.back()[2].get<double>(), 1.25);
+
+  // The text output says the same in short.
+  r = run(with(with({"plan", "--map", yaml, "-a", "astar"}, service(kRobotDomain, partition)),
+               {"--start-pose", "0.1,2.3", "--goal-pose", "6.6,5.9", "--tolerance", "0.6"}));
+  ASSERT_EQ(r.code, kExitOk) << r.err;
+  EXPECT_NE(r.out.find("planned between   (2,9) -> "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("first pose        (0.250, 2.250, yaw"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("note              goal (6.60, 5.90) is blocked"), std::string::npos)
+      << r.out;
+
+  // --radius, --inflation and --costmap reach the server, which does not plan them yet.
+  for (const std::vector<std::string>& extra : std::vector<std::vector<std::string>>{
+           {"--radius", "0.5"}, {"--inflation", "0.5,2"}, {"--costmap"}}) {
+    r = run(with(base, with({"--start-pose", "0.1,2.3", "--goal-pose", "3,3"}, extra)));
+    EXPECT_EQ(r.code, kExitNotOk) << r.err;
+    EXPECT_NE(json::parse(r.out)["message"].get<std::string>().find("not supported"),
+              std::string::npos)
+        << r.out;
+  }
+
+  // Bad robot options are the command line's fault.
+  for (const std::vector<std::string>& extra : std::vector<std::vector<std::string>>{
+           {"--start-pose", "1,x", "--goal-pose", "3,3"},
+           {"--start-pose", "1,2"},
+           {"--start-pose", "1,2", "--goal-pose", "3,3", "--start", "0,0"},
+           {"--inflation", "-1"},
+           {"--start-pose", "1,2", "--goal-pose", "3,3", "--local"}}) {
+    r = run(with(base, extra));
+    EXPECT_EQ(r.code, kExitUsage) << extra.front() << ": " << r.err;
+  }
+  // Metric options need a map with a resolution: a Moving AI map has none.
+  r = run(with({"plan", "--map", map_, "--start", cell(task_.start), "--goal", cell(task_.goal),
+                "--tolerance", "1"},
+               service(kRobotDomain, partition)));
+  EXPECT_EQ(r.code, kExitUsage) << r.err;
+  EXPECT_NE(r.err.find("ROS map_server"), std::string::npos) << r.err;
 }
 
 }  // namespace
