@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <cstring>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "c_convert.hpp"
@@ -29,7 +30,7 @@ namespace {
 
 using test::kPatience;
 
-constexpr std::uint32_t kDomain = 118;  // test_truncated uses 118..119 and 115
+constexpr std::uint32_t kDomain = 118;  // test_truncated uses 118..119, 115 and 116
 
 /// The XCDR2 bytes a writer sends for the C sample: D_CDR2_LE header, DHEADER, members.
 template <dds::TopicType C>
@@ -184,6 +185,42 @@ TEST(TruncatedSamples, AStatusFromAServerThatPredatesShedReadsItsCountersAsZero)
   EXPECT_GE(accepted, 3);
   EXPECT_EQ(before_shed, 1) << "the cut a server without shed sends was not taken";
   EXPECT_EQ(before_trust, 1) << "the cut a server without the trust counters sends was not taken";
+}
+
+// An older client's PlanRequest ends after timeout_ms: the cut that keeps today's members and
+// leaves out every robot member (issue 16) reads them as zero, i.e. as a plan between the cells,
+// with today's members intact. (Cuts inside a robot member, on 4-byte boundaries within a double,
+// are not what an older client sends; Cyclone fills such a half-member from what it has.)
+TEST(TruncatedSamples, APlanRequestFromAClientThatPredatesRobotMembersReadsThemAsZero) {
+  constexpr std::uint32_t kOldRequestDomain = 116;
+  const PlanRequestMsg full = test::full_request(8);
+  rstar_PlanRequest c{};
+  to_c(full, c);
+  int old_requests = 0;
+  take_every_cut<PlanRequestMsg, rstar_PlanRequest>(
+      kOldRequestDomain, kPlanRequestTopic, qos::plan_request(), c,
+      [&](std::uint32_t, std::uint32_t, const PlanRequestMsg& got) {
+        // Today's last member is there, the first robot member is not: an older client's sample.
+        if (got.timeout_ms != full.timeout_ms || got.use_poses) return;
+        ++old_requests;
+        EXPECT_EQ(got.start_pose, core::Pose2D{});
+        EXPECT_EQ(got.goal_pose, core::Pose2D{});
+        EXPECT_EQ(got.robot_radius, 0);
+        EXPECT_EQ(got.inflation_radius, 0);
+        EXPECT_EQ(got.cost_scaling_factor, 0);
+        EXPECT_FALSE(got.costmap);
+        EXPECT_EQ(got.goal_tolerance, 0);
+        EXPECT_FALSE(got.smooth);
+        PlanRequestMsg today = full;  // every member an older client knows, as sent
+        today.use_poses = false;
+        today.start_pose = today.goal_pose = {};
+        today.robot_radius = today.inflation_radius = today.cost_scaling_factor = 0;
+        today.costmap = false;
+        today.goal_tolerance = 0;
+        today.smooth = false;
+        EXPECT_EQ(got, today);
+      });
+  EXPECT_EQ(old_requests, 1);
 }
 
 }  // namespace
