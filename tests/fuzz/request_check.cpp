@@ -218,15 +218,19 @@ void check_request(const wire::PlanRequestMsg& msg, const wire::Limits& limits) 
     RSTAR_FUZZ_REQUIRE(job->grid == lookup(std::get<wire::MapRefMsg>(msg.grid)),
                        "a reference resolved to another map");
   }
-  RSTAR_FUZZ_REQUIRE(grid.in_bounds(q.start) && grid.is_free(q.start), "start out or blocked");
-  RSTAR_FUZZ_REQUIRE(grid.in_bounds(q.goal) && grid.is_free(q.goal), "goal out or blocked");
+  // A request whose endpoints the server chooses (poses, a goal tolerance) is checked on the
+  // chosen cells, by Engine::plan in the worker.
+  if (!job->robot.chooses_endpoints()) {
+    RSTAR_FUZZ_REQUIRE(grid.in_bounds(q.start) && grid.is_free(q.start), "start out or blocked");
+    RSTAR_FUZZ_REQUIRE(grid.in_bounds(q.goal) && grid.is_free(q.goal), "goal out or blocked");
+  }
   RSTAR_FUZZ_REQUIRE(q.start == msg.start && q.goal == msg.goal && q.algorithm == msg.algorithm &&
                          q.variant == msg.variant && q.seed == msg.seed &&
                          q.diagonal == msg.diagonal,
                      "the query does not carry the request's fields");
   RSTAR_FUZZ_REQUIRE(std::isfinite(q.weight) && (q.weight == 0 || q.weight >= 1),
                      "an accepted weight outside its range");
-  if (grid.cell_count() <= 4096) check_plan(grid, q);
+  if (grid.cell_count() <= 4096 && !job->robot.chooses_endpoints()) check_plan(grid, q);
 }
 
 }  // namespace rstar::fuzz
