@@ -17,9 +17,11 @@
 
 #include "cli/run_cli.hpp"
 #include "cli_run.hpp"
+#include "common/context.hpp"
 #include "common/picture.hpp"
 #include "common/planner_options.hpp"
 #include "common/report.hpp"
+#include "common/robot_options.hpp"
 #include "rstar/core/map_io.hpp"
 #include "rstar/core/testbed.hpp"
 #include "test_support.hpp"
@@ -691,6 +693,63 @@ TEST_F(CliTest, GenerateRejectsAnUnknownTypeAndAnUnreadableCityFolder) {
   EXPECT_EQ(city.code, kExitUsage);
   EXPECT_NE(city.err.find("cannot generate a city testbed"), std::string::npos) << city.err;
   EXPECT_FALSE(fs::exists(path("c.map")));
+}
+
+// ---- Robot options -----------------------------------------------------------------------------
+
+TEST(RobotOptions, PosesAndInflationParseAndReachTheLibrarysOptions) {
+  EXPECT_EQ(parse_pose("1.5,-2"), (core::Pose2D{1.5, -2, 0}));
+  EXPECT_EQ(parse_pose(" 0.25 , 3 , -1.5 "), (core::Pose2D{0.25, 3, -1.5}));
+  EXPECT_THROW(parse_pose("1"), std::invalid_argument);
+  EXPECT_THROW(parse_pose("1,2,3,4"), std::invalid_argument);
+  EXPECT_THROW(parse_pose("1,y"), std::invalid_argument);
+  EXPECT_THROW(parse_pose("1,inf"), std::invalid_argument);
+
+  RobotCliOptions o;
+  EXPECT_FALSE(o.any());
+  o.start_pose = "1,2";
+  o.goal_pose = "3,4,0.5";
+  o.radius = 0.2;
+  o.inflation = "0.5,3";
+  o.costmap = true;
+  o.tolerance = 0.25;
+  o.smooth = true;
+  const client::RobotOptions r = make_robot_options(o);
+  EXPECT_TRUE(r.use_poses);
+  EXPECT_EQ(r.start_pose, (core::Pose2D{1, 2, 0}));
+  EXPECT_EQ(r.goal_pose, (core::Pose2D{3, 4, 0.5}));
+  EXPECT_EQ(r.robot_radius, 0.2);
+  EXPECT_EQ(r.inflation_radius, 0.5);
+  EXPECT_EQ(r.cost_scaling_factor, 3);
+  EXPECT_TRUE(r.costmap);
+  EXPECT_EQ(r.goal_tolerance, 0.25);
+  EXPECT_TRUE(r.smooth);
+
+  o.inflation = "0.5";
+  EXPECT_EQ(make_robot_options(o).cost_scaling_factor, 0);
+  o.goal_pose.clear();  // one pose alone
+  EXPECT_THROW(make_robot_options(o), InputError);
+}
+
+TEST(RobotOptions, ARosMapTravelsWithItsRowsFlippedAndItsPlacement) {
+  core::Grid grid(3, 2);
+  grid.set_blocked({0, 0}, true);  // the image's top-left pixel
+  core::RosMapMetadata m;
+  m.resolution = 0.25;
+  m.origin_x = -1;
+  m.origin_y = 2;
+  m.origin_yaw = 0.5;
+  const client::OccupancyGrid wire = ros_grid_for_wire(grid, m);
+  EXPECT_EQ(wire.width, 3);
+  EXPECT_EQ(wire.height, 2);
+  // OccupancyGrid row 0 is the image's bottom row: the blocked pixel is now in row 1.
+  EXPECT_EQ(wire.data, (std::vector<std::int8_t>{0, 0, 0, 100, 0, 0}));
+  EXPECT_FLOAT_EQ(wire.resolution, 0.25f);
+  EXPECT_EQ(wire.origin_x, -1);
+  EXPECT_EQ(wire.origin_y, 2);
+  EXPECT_EQ(wire.origin_yaw, 0.5);
+  EXPECT_EQ(flip_row({2, 0}, 2), (core::Cell{2, 1}));
+  EXPECT_EQ(flip_row(flip_row({1, 1}, 2), 2), (core::Cell{1, 1}));
 }
 
 }  // namespace

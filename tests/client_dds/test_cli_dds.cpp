@@ -328,6 +328,25 @@ TEST_F(CliDds, PlanTakesRobotOptionsOnARosMapAndPrintsThePoses) {
     r = run(with(base, extra));
     EXPECT_EQ(r.code, kExitUsage) << extra.front() << ": " << r.err;
   }
+  // scen takes --smooth: every row's dense smoothed path passes check_path, no longer than the
+  // unsmoothed plan's (the rows are otherwise as without it).
+  r = run(with({"scen", "--map", map_, "-a", "astar", "-f", "json", "--smooth"},
+               service(kRobotDomain, partition)));
+  ASSERT_EQ(r.code, kExitOk) << r.err;
+  const CliRun plain = run(
+      with({"scen", "--map", map_, "-a", "astar", "-f", "json"}, service(kRobotDomain, partition)));
+  ASSERT_EQ(plain.code, kExitOk) << plain.err;
+  const json smoothed_rows = json::parse(r.out);
+  const json plain_rows = json::parse(plain.out);
+  ASSERT_EQ(smoothed_rows.size(), plain_rows.size());
+  for (std::size_t i = 0; i < smoothed_rows.size(); ++i) {
+    EXPECT_TRUE(smoothed_rows[i]["valid"].get<bool>()) << i;
+    EXPECT_LE(smoothed_rows[i]["length"].get<double>(),
+              plain_rows[i]["length"].get<double>() + 1e-9);
+  }
+  r = run(with({"scen", "--map", map_, "--tolerance", "1"}, service(kRobotDomain, partition)));
+  EXPECT_EQ(r.code, kExitUsage) << r.err;
+
   // Metric options need a map with a resolution: a Moving AI map has none.
   r = run(with({"plan", "--map", map_, "--start", cell(task_.start), "--goal", cell(task_.goal),
                 "--tolerance", "1"},
