@@ -135,6 +135,7 @@ int run_plan(const PlanCommand& command, Context& context) {
     summary.planned_length = reply.planned_length;
     summary.smoothing_us = reply.smoothing.count();
     summary.note = reply.note;
+    summary.smoothed = robot_options.smooth;
     summary.poses = std::move(reply.poses);
     const client::Status status = reply.status;
     const std::string failure = failure_text(reply);

@@ -165,7 +165,10 @@ void write_plan_text(std::ostream& out, const Answer& a) {
                  << '\n';
     std::ostringstream fixed;
     fixed << std::fixed << std::setprecision(4) << t.length;
-    line("length") << fixed.str() << " (straight + sqrt(2) x diagonal moves)\n";
+    line("length") << fixed.str()
+                   << (a.robot != nullptr && a.robot->smoothed
+                           ? " (smoothed: the Euclidean lengths of its segments)\n"
+                           : " (straight + sqrt(2) x diagonal moves)\n");
     line("cost") << format_number(t.cost) << " (costs " << a.query.costs.name() << ")\n";
   }
   line("algorithm") << core::to_string(a.query.algorithm);

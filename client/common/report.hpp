@@ -23,6 +23,7 @@ struct RobotSummary {
   double planned_length = 0;
   std::int64_t smoothing_us = 0;
   std::string note;
+  bool smoothed = false;  ///< the length is then the smoothed segments' (Euclidean)
 };
 
 /// One answered query: what was asked, what came back, and core::check_path's verdict on the path
