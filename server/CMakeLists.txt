@@ -8,6 +8,7 @@ add_library(rstar_server
   src/job_board.cpp
   src/workers.cpp
   src/robot.cpp
+  src/footprint.cpp
   src/replies.cpp
   src/clients.cpp
   src/counters.cpp

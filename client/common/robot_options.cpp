@@ -55,7 +55,10 @@ std::string check_pose_text(const std::string& text) {
   }
 }
 
-/// "M" or "M,SCALING", both ≥ 0.
+/// Nav2's inflation layer's default cost_scaling_factor (per metre).
+constexpr double kNav2CostScaling = 10.0;
+
+/// "M" or "M,SCALING", both ≥ 0; SCALING left out is Nav2's default.
 std::pair<double, double> parse_inflation(const std::string& text) {
   const std::vector<double> v = numbers(text, "an inflation (M or M,SCALING)");
   if (v.size() > 2) {
@@ -64,7 +67,7 @@ std::pair<double, double> parse_inflation(const std::string& text) {
   if (v[0] < 0 || (v.size() == 2 && v[1] < 0)) {
     throw std::invalid_argument("'" + text + "': inflation and scaling must be >= 0");
   }
-  return {v[0], v.size() == 2 ? v[1] : 0.0};
+  return {v[0], v.size() == 2 ? v[1] : kNav2CostScaling};
 }
 
 std::string check_inflation_text(const std::string& text) {
@@ -100,7 +103,7 @@ void add_robot_options(CLI::App& app, RobotCliOptions& options, bool poses) {
       ->group(group);
   app.add_option("--inflation", options.inflation,
                  "Inflation radius in metres beyond the footprint, and the cost scaling factor "
-                 "per metre (0 or left out = no inflation cost)")
+                 "per metre (left out: 10, Nav2's inflation layer default; 0 = no inflation cost)")
       ->type_name("M[,SCALING]")
       ->check(check_inflation_text)
       ->group(group);

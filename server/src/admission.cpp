@@ -89,11 +89,17 @@ void Admission::admit(const wire::Received<wire::PlanRequestMsg>& sample, bool s
   const std::uint64_t per_path_cell =
       (checked->robot.placement.resolution > 0 ? sizeof(core::Pose2D) : 0) +
       (checked->robot.smooth ? 2 * sizeof(core::Cell) : 0);
+  // A footprint (a robot radius, an inflation) adds its inflated grid and cost layer while it is
+  // built, and a copy of the costs for smoothing: reserved even when a held map's is kept.
+  const FootprintSpec footprint = footprint_spec(checked->robot);
+  const std::uint64_t footprint_need =
+      footprint_bytes(checked->grid->width(), checked->grid->height(), footprint) +
+      (footprint.has_costs() && checked->robot.smooth ? checked->grid->cell_count() : 0);
   const MemoryLedger::Need need{
       inline_grid ? checked->grid->padded_size() : 0,
       core::Engine::workspace_bound(static_cast<std::size_t>(checked->grid->width()),
                                     static_cast<std::size_t>(checked->grid->height())) +
-          path_cells * per_path_cell};
+          path_cells * per_path_cell + footprint_need};
   std::unique_ptr<MemoryLedger::Charge> charge;
   switch (memory.reserve(need, maps.bytes(), charge)) {
     case MemoryLedger::Verdict::fits:
@@ -124,6 +130,7 @@ void Admission::admit(const wire::Received<wire::PlanRequestMsg>& sample, bool s
   job->grid = std::move(checked->grid);
   job->query = std::move(checked->query);
   job->robot = std::move(checked->robot);
+  if (!inline_grid) job->footprints = &maps.footprints();
   job->received = now;
   job->timeout_ms = msg.timeout_ms == 0 ? options.default_timeout_ms
                                         : std::min(msg.timeout_ms, options.max_timeout_ms);

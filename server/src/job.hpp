@@ -10,6 +10,7 @@
 #include <stop_token>
 #include <utility>
 
+#include "footprint.hpp"
 #include "memory_ledger.hpp"
 #include "rstar/core/grid.hpp"
 #include "rstar/core/planner.hpp"
@@ -33,6 +34,9 @@ struct Job {
   core::Query query;
   /// The request's robot-ready members (poses, tolerance, smoothing; robot.hpp plans them).
   wire::RobotRequest robot;
+  /// Where the footprint of a held map's grid is kept (nullptr for an inline grid: built for
+  /// the request alone).
+  FootprintCache* footprints = nullptr;
   Clock::time_point received;  ///< taken from DDS
   Clock::time_point deadline;  ///< received + the request's timeout (clamped)
   std::uint32_t timeout_ms = 0;

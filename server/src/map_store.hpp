@@ -16,6 +16,7 @@
 #include <set>
 #include <string>
 
+#include "footprint.hpp"
 #include "rstar/core/grid.hpp"
 #include "rstar/wire/convert.hpp"
 #include "rstar/wire/endpoints.hpp"
@@ -64,8 +65,11 @@ class MapStore {
   std::size_t size() const { return count_.load(std::memory_order_relaxed); }
   /// Ids remembered (held and refused).
   std::size_t ids() const { return maps_.size(); }
-  /// Bytes of the grids held.
-  std::size_t bytes() const { return bytes_.load(std::memory_order_relaxed); }
+  /// Bytes of the grids held and of their footprints kept (footprints()).
+  std::size_t bytes() const { return bytes_.load(std::memory_order_relaxed) + footprints_.bytes(); }
+  /// The footprints of held grids, kept for requests by reference with a robot radius or an
+  /// inflation (thread-safe; a cache, so reachable from a const store).
+  FootprintCache& footprints() const { return footprints_; }
   std::size_t per_participant() const { return per_participant_; }
 
  private:
@@ -91,6 +95,7 @@ class MapStore {
   std::map<std::string, Entry> maps_;
   std::size_t grids_ = 0;  ///< entries of maps_ with a grid
   std::atomic<std::size_t> count_{0};
+  mutable FootprintCache footprints_;
 };
 
 }  // namespace rstar::server

@@ -64,15 +64,20 @@ std::vector<core::Pose2D> smoothed_poses(const core::MapFrame& frame,
 
 }  // namespace
 
-wire::Checked<PlanningGrid> planning_grid(const core::Grid& grid, const wire::RobotRequest& robot) {
-  if (robot.robot_radius > 0 || robot.inflation_radius > 0 || robot.costmap) {
-    return Validation::fail(StatusCode::invalid_params, kNotSupportedYet);
-  }
-  return PlanningGrid{&grid, &grid};
+wire::Checked<PlanningGrid> planning_grid(const std::shared_ptr<const core::Grid>& grid,
+                                          const wire::RobotRequest& robot, FootprintCache* cache) {
+  if (robot.costmap) return Validation::fail(StatusCode::invalid_params, kCostmapNotSupported);
+  const FootprintSpec spec = footprint_spec(robot);
+  PlanningGrid out{grid, {}};
+  out.footprint =
+      cache != nullptr && spec.any() ? cache->get(grid, spec) : build_footprint(grid, spec);
+  return out;
 }
 
-RobotPlan plan_for_robot(core::Engine& engine, const core::Grid& grid, core::Query query,
-                         const wire::RobotRequest& robot, const core::Budget& budget) {
+RobotPlan plan_for_robot(core::Engine& engine, const std::shared_ptr<const core::Grid>& grid_ptr,
+                         core::Query query, const wire::RobotRequest& robot,
+                         const core::Budget& budget, FootprintCache* cache) {
+  const core::Grid& grid = *grid_ptr;
   RobotPlan out;
   const std::optional<core::MapFrame> frame = frame_of(grid, robot.placement);
   const std::optional<double> goal_yaw =
@@ -92,13 +97,15 @@ RobotPlan plan_for_robot(core::Engine& engine, const core::Grid& grid, core::Que
     return out;
   }
 
-  const auto grids = planning_grid(grid, robot);
+  const auto grids = planning_grid(grid_ptr, robot, cache);
   if (!grids) {
     out.result = outcome(core::Status::invalid_params, grids.problem().message);
     return out;
   }
   const core::Grid& raw = *grids->raw;
-  const core::Grid& inflated = *grids->inflated;
+  const core::Grid& inflated = *grids->footprint.inflated;
+  const core::CellCosts* costs = grids->footprint.costs.get();
+  query.cell_costs = costs;
 
   if (robot.use_poses) {
     if (!frame) {  // to_robot refuses this; kept for a caller that did not check
@@ -192,6 +199,16 @@ RobotPlan plan_for_robot(core::Engine& engine, const core::Grid& grid, core::Que
     const auto t0 = std::chrono::steady_clock::now();
     core::SmoothingOptions options;
     options.diagonal = query.diagonal;
+    // Smoothing keeps off walls as the plan did: a shortcut may not raise the path's cost.
+    std::vector<std::uint8_t> unpadded_costs;
+    if (costs != nullptr) {
+      unpadded_costs.resize(grid.cell_count());
+      for (std::int32_t y = 0; y < grid.height(); ++y)
+        for (std::int32_t x = 0; x < grid.width(); ++x)
+          unpadded_costs[static_cast<std::size_t>(y) * static_cast<std::size_t>(grid.width()) +
+                         static_cast<std::size_t>(x)] = costs->at({x, y});
+      options.cell_costs = unpadded_costs;
+    }
     core::SmoothedPath smoothed = core::smooth_path(inflated, out.result.path, options);
     out.smoothing_us =
         std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - t0)

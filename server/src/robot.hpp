@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "footprint.hpp"
 #include "rstar/core/grid.hpp"
 #include "rstar/core/map_frame.hpp"
 #include "rstar/core/planner.hpp"
@@ -28,18 +29,21 @@
 namespace rstar::server {
 
 /// The grids of one request: the map's obstacles (raw) and the grid the plan uses (inflated by
-/// the footprint); the footprint band is the cells free in raw and blocked in inflated.
+/// the robot's radius), and the inflation's cost layer (null without one); the footprint band is
+/// the cells free in raw and blocked in inflated.
 struct PlanningGrid {
-  const core::Grid* raw = nullptr;
-  const core::Grid* inflated = nullptr;
+  std::shared_ptr<const core::Grid> raw;
+  Footprint footprint;
 };
 
-/// The planning grid for a request's robot members: today the request's grid itself for both.
-/// invalid_params for a footprint, an inflation or a costmap (kNotSupportedYet), which this
-/// server does not plan yet.
-wire::Checked<PlanningGrid> planning_grid(const core::Grid& grid, const wire::RobotRequest& robot);
-inline constexpr const char* kNotSupportedYet =
-    "robot_radius / inflation / costmap are not supported by this server yet";
+/// The planning grid for a request's robot members: the request's grid inflated by the robot's
+/// radius with the inflation's costs (footprint.hpp), from `cache` when given (a held map's) or
+/// built for this request. invalid_params for costmap mode (kCostmapNotSupported).
+wire::Checked<PlanningGrid> planning_grid(const std::shared_ptr<const core::Grid>& grid,
+                                          const wire::RobotRequest& robot, FootprintCache* cache);
+inline constexpr const char* kCostmapNotSupported =
+    "costmap mode is not supported by this server yet: a grid keeps only its obstacles once "
+    "converted (robot_radius and inflation are supported)";
 
 /// A plan with the reply's robot members.
 struct RobotPlan {
@@ -57,8 +61,9 @@ struct RobotPlan {
 
 /// Plans `query` on `grid` with the robot members (see the top of this file). Planning outcomes
 /// are in result.status; throws only what Engine::plan throws.
-RobotPlan plan_for_robot(core::Engine& engine, const core::Grid& grid, core::Query query,
-                         const wire::RobotRequest& robot, const core::Budget& budget);
+RobotPlan plan_for_robot(core::Engine& engine, const std::shared_ptr<const core::Grid>& grid,
+                         core::Query query, const wire::RobotRequest& robot,
+                         const core::Budget& budget, FootprintCache* cache = nullptr);
 
 /// Moves the robot members into a reply that wire::to_reply made from plan.result: poses only
 /// when the reply is ok (a path too long for a reply is not sent, nor are its poses).

@@ -42,6 +42,8 @@ ServerCounters StatusReport::snapshot() const {
   c.known_clients = sources_.clients.known();
   c.abandoned = n.abandoned.load();
   c.maps = sources_.maps.size();
+  c.footprints_built = sources_.maps.footprints().built();
+  c.footprints_reused = sources_.maps.footprints().reused();
   c.forbidden = n.forbidden.load();
   c.maps_refused = n.maps_refused.load();
   c.memory_in_use = sources_.memory.committed(sources_.maps.bytes());

@@ -725,7 +725,9 @@ TEST(RobotOptions, PosesAndInflationParseAndReachTheLibrarysOptions) {
   EXPECT_EQ(r.goal_tolerance, 0.25);
   EXPECT_TRUE(r.smooth);
 
-  o.inflation = "0.5";
+  o.inflation = "0.5";  // Nav2's default scaling when left out
+  EXPECT_EQ(make_robot_options(o).cost_scaling_factor, 10);
+  o.inflation = "0.5,0";
   EXPECT_EQ(make_robot_options(o).cost_scaling_factor, 0);
   o.goal_pose.clear();  // one pose alone
   EXPECT_THROW(make_robot_options(o), InputError);

@@ -308,15 +308,18 @@ TEST_F(CliDds, PlanTakesRobotOptionsOnARosMapAndPrintsThePoses) {
   EXPECT_NE(r.out.find("note              goal (6.60, 5.90) is blocked"), std::string::npos)
       << r.out;
 
-  // --radius, --inflation and --costmap reach the server, which does not plan them yet.
-  for (const std::vector<std::string>& extra : std::vector<std::vector<std::string>>{
-           {"--radius", "0.5"}, {"--inflation", "0.5,2"}, {"--costmap"}}) {
+  // --radius and --inflation reach the server and are planned (the one obstacle, pixel (15, 2),
+  // is far from start and goal); --costmap reaches it and is refused, not planned yet.
+  for (const std::vector<std::string>& extra :
+       std::vector<std::vector<std::string>>{{"--radius", "0.5"}, {"--inflation", "0.5,2"}}) {
     r = run(with(base, with({"--start-pose", "0.1,2.3", "--goal-pose", "3,3"}, extra)));
-    EXPECT_EQ(r.code, kExitNotOk) << r.err;
-    EXPECT_NE(json::parse(r.out)["message"].get<std::string>().find("not supported"),
-              std::string::npos)
-        << r.out;
+    EXPECT_EQ(r.code, kExitOk) << extra.front() << ": " << r.err << r.out;
   }
+  r = run(with(base, {"--start-pose", "0.1,2.3", "--goal-pose", "3,3", "--costmap"}));
+  EXPECT_EQ(r.code, kExitNotOk) << r.err;
+  EXPECT_NE(json::parse(r.out)["message"].get<std::string>().find("costmap mode is not supported"),
+            std::string::npos)
+      << r.out;
 
   // Bad robot options are the command line's fault.
   for (const std::vector<std::string>& extra : std::vector<std::vector<std::string>>{

@@ -276,7 +276,7 @@ TEST(RobotDds, SmoothingGivesAValidShorterDensePathAndReportsItsTime) {
   const auto job = wire::to_job(msg);
   ASSERT_TRUE(job.ok()) << job.problem().message;
   core::Engine engine;
-  const RobotPlan local = plan_for_robot(engine, *job->grid, job->query, job->robot, {});
+  const RobotPlan local = plan_for_robot(engine, job->grid, job->query, job->robot, {});
   ASSERT_EQ(local.result.status, core::Status::ok);
   EXPECT_EQ(local.result.path, reply->path);
   EXPECT_EQ(local.planned_length, reply->planned_length);
@@ -311,20 +311,18 @@ TEST(RobotDds, ARequestWithOnlyTodaysMembersPlansAsBefore) {
   EXPECT_EQ(reply->note, "");
 }
 
-TEST(RobotDds, FootprintInflationAndCostmapAreRefusedUntilTheServerPlansThem) {
+TEST(RobotDds, CostmapModeIsRefusedAndBoundsAreChecked) {
   Harness h(kDomain + 6);
   ASSERT_TRUE(h.connected);
   wire::PlanRequestMsg msg = astar_request(grid_msg(10, 6, kRes, kOrigin, kWall));
   msg.start = {0, 0};
   msg.goal = {9, 5};
-  for (int which = 0; which < 3; ++which) {
-    msg.robot_radius = which == 0 ? 0.5 : 0;
-    msg.inflation_radius = which == 1 ? 0.5 : 0;
-    msg.costmap = which == 2;
+  msg.costmap = true;
+  {
     const auto reply = h.plan(msg);
     ASSERT_TRUE(reply);
     EXPECT_EQ(reply->status, StatusCode::invalid_params);
-    EXPECT_EQ(reply->message, kNotSupportedYet);
+    EXPECT_EQ(reply->message, kCostmapNotSupported);
   }
   // Out of bounds: over 1000 cells' worth of radius, a negative tolerance, a non-finite pose.
   msg.costmap = false;
@@ -346,6 +344,157 @@ TEST(RobotDds, FootprintInflationAndCostmapAreRefusedUntilTheServerPlansThem) {
   ASSERT_TRUE(reply);
   EXPECT_EQ(reply->status, StatusCode::malformed);
   EXPECT_THAT(reply->message, HasSubstr("goal_pose"));
+}
+
+/// The squared distance from cell c's centre to the nearest blocked cell's, by brute force.
+long nearest_obstacle_sq(const wire::OccupancyGridMsg& g, core::Cell c) {
+  long best = -1;
+  for (std::int32_t y = 0; y < g.height; ++y)
+    for (std::int32_t x = 0; x < g.width; ++x)
+      if (is_blocked(g, {x, y})) {
+        const long d =
+            static_cast<long>(x - c.x) * (x - c.x) + static_cast<long>(y - c.y) * (y - c.y);
+        if (best < 0 || d < best) best = d;
+      }
+  return best;
+}
+
+/// A 60 x 40 grid of 0.1 m cells with rectangles, for the footprint tests.
+wire::OccupancyGridMsg footprint_grid() {
+  std::vector<core::Cell> blocked;
+  const auto rect = [&](int x0, int y0, int x1, int y1) {
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x)
+        blocked.push_back({x, y});
+  };
+  rect(10, 0, 13, 25);   // a wall from the top, open below row 25
+  rect(25, 14, 28, 39);  // a wall from the bottom, open above row 14
+  rect(40, 5, 44, 9);    // a block
+  rect(40, 22, 44, 30);  // another
+  return grid_msg(60, 40, 0.1, {0, 0, 0}, blocked);
+}
+
+// A robot radius of 0.25 m (2.5 cells) blocks every cell within 2.5 cells of an obstacle: the
+// path keeps every cell's centre more than 2.5 cells from every blocked cell's (checked by brute
+// force here), where the point robot's path passes the walls' ends next to them. Poses and the
+// smoothed path keep off them too. (Domain 83.)
+TEST(RobotDds, ARobotRadiusKeepsEveryPathCellThatFarFromEveryObstacle) {
+  Harness h(kDomain + 7);
+  ASSERT_TRUE(h.connected);
+  const wire::OccupancyGridMsg g = footprint_grid();
+  wire::PlanRequestMsg msg = astar_request(g);
+  msg.start = {3, 5};
+  msg.goal = {56, 35};
+  const auto point = h.plan(msg);
+  ASSERT_TRUE(point);
+  ASSERT_EQ(point->status, StatusCode::ok) << point->message;
+  long closest_point = 1L << 30;
+  for (const core::Cell c : point->path)
+    closest_point = std::min(closest_point, nearest_obstacle_sq(g, c));
+  EXPECT_LE(closest_point, 2) << "the point robot's path should pass next to a wall";
+
+  for (const bool smooth : {false, true}) {
+    msg.robot_radius = 0.25;
+    msg.smooth = smooth;
+    const auto reply = h.plan(msg);
+    ASSERT_TRUE(reply);
+    ASSERT_EQ(reply->status, StatusCode::ok) << reply->message;
+    EXPECT_EQ(path_problem(g, reply->path, msg.start, msg.goal), "");
+    for (const core::Cell c : reply->path)
+      ASSERT_GT(nearest_obstacle_sq(g, c), 6) << "(" << c.x << "," << c.y << ") smooth " << smooth;
+    EXPECT_EQ(reply->poses.size(), reply->path.size());
+    if (smooth) {
+      EXPECT_LE(reply->telemetry.length, reply->planned_length);
+    }
+  }
+}
+
+// An inflation cost in the manner of Nav2's inflation layer keeps a path to the middle of a
+// corridor: a 60 x 11 corridor walled on rows 0 and 10, start and goal by the upper wall. A*
+// without costs runs along row 2; with an inflation radius of 5 m and scaling 1 per metre (1 m
+// cells) every cell from x = 10 to 49 is on the centre row 5. Octile costs: with the paper's 10 /
+// 14 a move's extra cost, round(10 · 2 · c / 252), is 0 for every cell cost c below 7, and the
+// rows next to the centre would cost the same. (Domain 86.)
+TEST(RobotDds, AnInflationCostKeepsThePathToTheMiddleOfACorridor) {
+  Harness h(kDomain + 10);
+  ASSERT_TRUE(h.connected);
+  std::vector<core::Cell> walls;
+  for (int x = 0; x < 60; ++x) {
+    walls.push_back({x, 0});
+    walls.push_back({x, 10});
+  }
+  wire::PlanRequestMsg msg = astar_request(grid_msg(60, 11, 1.0, {0, 0, 0}, walls));
+  msg.costs.octile = true;
+  msg.start = {2, 2};
+  msg.goal = {57, 2};
+  const auto plain = h.plan(msg);
+  ASSERT_TRUE(plain);
+  ASSERT_EQ(plain->status, StatusCode::ok) << plain->message;
+  for (const core::Cell c : plain->path)
+    EXPECT_EQ(c.y, 2);
+  msg.inflation_radius = 5;
+  msg.cost_scaling_factor = 1;
+  const auto kept = h.plan(msg);
+  ASSERT_TRUE(kept);
+  ASSERT_EQ(kept->status, StatusCode::ok) << kept->message;
+  int in_middle = 0;
+  for (const core::Cell c : kept->path) {
+    if (c.x >= 10 && c.x <= 49) {
+      EXPECT_EQ(c.y, 5) << "at x " << c.x;
+      ++in_middle;
+    }
+  }
+  EXPECT_EQ(in_middle, 40);
+  EXPECT_GT(kept->telemetry.cost, plain->telemetry.cost);
+}
+
+// A map held by reference has its footprint built once per (version, radius, inflation): the
+// next requests with the same parameters reuse it, another radius builds another, and a new
+// version of the map builds afresh. (Domain 85.)
+TEST(RobotDds, AHeldMapsFootprintIsBuiltOncePerVersionAndParameters) {
+  Harness h(kDomain + 9);
+  ASSERT_TRUE(h.connected);
+  wire::MapMsg map;
+  map.map_id = "robot-footprint";
+  map.version = 1;
+  map.grid = footprint_grid();
+  h.client.publish(map);
+  ASSERT_TRUE(h.server.wait_until([](const ServerCounters& c) { return c.maps == 1; },
+                                  std::chrono::milliseconds(30'000)));
+  wire::PlanRequestMsg msg;
+  msg.grid = wire::MapRefMsg{map.map_id, 0};
+  msg.algorithm = core::Algorithm::astar;
+  msg.start = {3, 5};
+  msg.goal = {56, 35};
+  msg.robot_radius = 0.25;
+  std::vector<core::Cell> first;
+  for (int i = 0; i < 3; ++i) {
+    const auto reply = h.plan(msg);
+    ASSERT_TRUE(reply);
+    ASSERT_EQ(reply->status, StatusCode::ok) << reply->message;
+    if (i == 0) first = reply->path;
+    EXPECT_EQ(reply->path, first);
+  }
+  ServerCounters c = h.server.counters();
+  EXPECT_EQ(c.footprints_built, 1u);
+  EXPECT_EQ(c.footprints_reused, 2u);
+  msg.robot_radius = 0.15;
+  auto reply = h.plan(msg);
+  ASSERT_TRUE(reply);
+  ASSERT_EQ(reply->status, StatusCode::ok) << reply->message;
+  c = h.server.counters();
+  EXPECT_EQ(c.footprints_built, 2u);
+  map.version = 2;
+  h.client.publish(map);
+  ASSERT_TRUE(h.client.maps_delivered());
+  msg.robot_radius = 0.25;
+  msg.grid = wire::MapRefMsg{map.map_id, 2};
+  reply = h.plan(msg);
+  ASSERT_TRUE(reply);
+  ASSERT_EQ(reply->status, StatusCode::ok) << reply->message;
+  c = h.server.counters();
+  EXPECT_EQ(c.footprints_built, 3u);
+  EXPECT_EQ(reply->path, first);
 }
 
 }  // namespace

@@ -115,6 +115,11 @@ struct ServerCounters {
   /// (DDS reliability waits for every reader) and others keep sending.
   std::uint64_t shed = 0;
   std::uint64_t maps = 0;  ///< maps currently held
+  /// Footprints (a robot radius, an inflation) of held maps built, and reused from the cache
+  /// by later requests by reference with the same parameters (inline grids build their own,
+  /// counted in neither).
+  std::uint64_t footprints_built = 0;
+  std::uint64_t footprints_reused = 0;
   /// Requests and cancels refused because their client id was not their sender's participant
   /// (each answered forbidden to the writer that sent it, when it is still there).
   std::uint64_t forbidden = 0;
