@@ -2,6 +2,7 @@
 
 #include "robot.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -201,12 +202,14 @@ RobotPlan plan_for_robot(core::Engine& engine, const std::shared_ptr<const core:
     options.diagonal = query.diagonal;
     // Smoothing keeps off walls as the plan did: a shortcut may not raise the path's cost.
     std::vector<std::uint8_t> unpadded_costs;
-    if (costs != nullptr) {
+    if (costs != nullptr) {  // smooth_path takes the layer unpadded: one row at a time
+      const auto width = static_cast<std::size_t>(grid.width());
       unpadded_costs.resize(grid.cell_count());
-      for (std::int32_t y = 0; y < grid.height(); ++y)
-        for (std::int32_t x = 0; x < grid.width(); ++x)
-          unpadded_costs[static_cast<std::size_t>(y) * static_cast<std::size_t>(grid.width()) +
-                         static_cast<std::size_t>(x)] = costs->at({x, y});
+      for (std::int32_t y = 0; y < grid.height(); ++y) {
+        const std::uint8_t* row =
+            costs->padded_data() + static_cast<std::size_t>(y + 1) * costs->padded_width() + 1;
+        std::copy_n(row, width, unpadded_costs.data() + static_cast<std::size_t>(y) * width);
+      }
       options.cell_costs = unpadded_costs;
     }
     core::SmoothedPath smoothed = core::smooth_path(inflated, out.result.path, options);
