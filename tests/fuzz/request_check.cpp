@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <cstring>
 #include <deque>
+#include <iterator>
 #include <memory>
 #include <string>
 #include <variant>
@@ -88,9 +89,36 @@ bool same_bits(F a, F b) {
 
 /// operator== except that floating-point fields compare bit for bit (a NaN is the NaN it was).
 bool same_request(wire::PlanRequestMsg a, wire::PlanRequestMsg b) {
-  if (!same_bits(a.weight, b.weight) || !same_bits(a.delta, b.delta)) return false;
-  a.weight = b.weight = 0;
-  a.delta = b.delta = 0;
+  // Every double bit for bit (a NaN is not == itself, and the conversions must keep it), then
+  // zeroed so that == compares the rest.
+  double* const da[] = {&a.weight,
+                        &a.delta,
+                        &a.start_pose.x,
+                        &a.start_pose.y,
+                        &a.start_pose.yaw,
+                        &a.goal_pose.x,
+                        &a.goal_pose.y,
+                        &a.goal_pose.yaw,
+                        &a.robot_radius,
+                        &a.inflation_radius,
+                        &a.cost_scaling_factor,
+                        &a.goal_tolerance};
+  double* const db[] = {&b.weight,
+                        &b.delta,
+                        &b.start_pose.x,
+                        &b.start_pose.y,
+                        &b.start_pose.yaw,
+                        &b.goal_pose.x,
+                        &b.goal_pose.y,
+                        &b.goal_pose.yaw,
+                        &b.robot_radius,
+                        &b.inflation_radius,
+                        &b.cost_scaling_factor,
+                        &b.goal_tolerance};
+  for (std::size_t i = 0; i < std::size(da); ++i) {
+    if (!same_bits(*da[i], *db[i])) return false;
+    *da[i] = *db[i] = 0;
+  }
   auto* ga = std::get_if<wire::OccupancyGridMsg>(&a.grid);
   auto* gb = std::get_if<wire::OccupancyGridMsg>(&b.grid);
   if (ga != nullptr && gb != nullptr) {
@@ -196,8 +224,17 @@ void check_request(const wire::PlanRequestMsg& msg, const wire::Limits& limits) 
     RSTAR_FUZZ_REQUIRE(p.code != StatusCode::ok && !p.message.empty(),
                        "a refusal without a code or message");
     RSTAR_FUZZ_REQUIRE(p.code != StatusCode::internal, "internal error: " + p.message);
+    // A robot member that is not finite is malformed too (wire::to_robot), whatever the grid.
+    const bool robot_finite =
+        std::isfinite(msg.start_pose.x) && std::isfinite(msg.start_pose.y) &&
+        std::isfinite(msg.start_pose.yaw) && std::isfinite(msg.goal_pose.x) &&
+        std::isfinite(msg.goal_pose.y) && std::isfinite(msg.goal_pose.yaw) &&
+        std::isfinite(msg.robot_radius) && std::isfinite(msg.inflation_radius) &&
+        std::isfinite(msg.cost_scaling_factor) && std::isfinite(msg.goal_tolerance);
     if (inline_grid != nullptr && grid_acceptable(*inline_grid, limits)) {
-      RSTAR_FUZZ_REQUIRE(p.code != StatusCode::malformed && p.code != StatusCode::grid_too_large,
+      RSTAR_FUZZ_REQUIRE(p.code != StatusCode::grid_too_large,
+                         "a well-formed grid was refused: " + p.message);
+      RSTAR_FUZZ_REQUIRE(p.code != StatusCode::malformed || !robot_finite,
                          "a well-formed grid was refused: " + p.message);
     }
     if (inline_grid == nullptr && lookup(std::get<wire::MapRefMsg>(msg.grid)) != nullptr) {
