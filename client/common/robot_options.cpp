@@ -108,8 +108,8 @@ void add_robot_options(CLI::App& app, RobotCliOptions& options, bool poses) {
       ->check(check_inflation_text)
       ->group(group);
   app.add_flag("--costmap", options.costmap,
-               "Occupancy values between free and the occupied threshold are traversal costs (the "
-               "server does not plan this mode yet and says so)")
+               "Occupancy values between free and the occupied threshold are traversal costs "
+               "(with --inflation, each cell costs the larger of the two)")
       ->group(group);
   app.add_option("--tolerance", options.tolerance,
                  "Goal tolerance in metres: a blocked goal may move to a free cell this close")

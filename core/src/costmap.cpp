@@ -217,6 +217,16 @@ std::uint8_t CellCosts::max_cost() const {
   return cells_.empty() ? 0 : *std::max_element(cells_.begin(), cells_.end());
 }
 
+void CellCosts::raise_to(const CellCosts& other) {
+  if (other.width_ != width_ || other.height_ != height_) {
+    throw std::invalid_argument("raise_to: a " + std::to_string(other.width_) + "x" +
+                                std::to_string(other.height_) + " layer onto a " +
+                                std::to_string(width_) + "x" + std::to_string(height_) + " one");
+  }
+  std::transform(cells_.begin(), cells_.end(), other.cells_.begin(), cells_.begin(),
+                 [](std::uint8_t a, std::uint8_t b) { return std::max(a, b); });
+}
+
 std::size_t cell_costs_bytes(std::int32_t width, std::int32_t height) {
   return static_cast<std::size_t>(std::max(width, 0) + 2) *
          static_cast<std::size_t>(std::max(height, 0) + 2);

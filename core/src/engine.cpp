@@ -40,6 +40,12 @@ Status validate(const Grid& grid, const Query& q, std::string* message) {
     return fail(message, Status::goal_invalid,
                 "goal " + describe(q.goal) + " is on a blocked cell");
   }
+  return validate_parameters(grid, q, message);
+}
+
+Status validate_parameters(const Grid& grid, const Query& q, std::string* message) {
+  if (grid.empty()) return fail(message, Status::invalid_params, "the grid is empty");
+  const std::string size = std::to_string(grid.width()) + "x" + std::to_string(grid.height());
   const CostModel& c = q.costs;
   if (c.straight < 1 || c.diagonal < c.straight || c.diagonal > 2 * c.straight || c.scale < 1 ||
       c.diagonal > 10'000'000) {

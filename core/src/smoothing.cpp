@@ -53,7 +53,12 @@ bool walk(Cell a, Cell b, OnCell&& cell, OnCorner&& corner) {
 class Smoother {
  public:
   Smoother(const Grid& grid, const SmoothingOptions& options)
-      : grid_(grid), options_(options), cells_(grid.padded_data()) {}
+      : grid_(grid),
+        options_(options),
+        cells_(grid.padded_data()),
+        costs_(options.cell_costs != nullptr && !options.cell_costs->empty()
+                   ? options.cell_costs->padded_data()
+                   : nullptr) {}
 
   // Line of sight; counts the cells it looks at. The walk of walk() on padded indices, without
   // the segment parameter: this is the hot loop.
@@ -94,15 +99,13 @@ class Smoother {
   }
 
   double cost(Cell a, Cell b) const {
-    if (options_.cell_costs.empty()) return 0;
+    if (costs_ == nullptr) return 0;
     const double len = std::hypot(static_cast<double>(b.x - a.x), static_cast<double>(b.y - a.y));
     double sum = 0;
     walk(
         a, b,
         [&](Cell c, double t0, double t1) {
-          const auto i = static_cast<std::size_t>(c.y) * static_cast<std::size_t>(grid_.width()) +
-                         static_cast<std::size_t>(c.x);
-          sum += options_.cell_costs[i] * (t1 - t0);
+          sum += costs_[grid_.raw_index(c)] * (t1 - t0);
           return true;
         },
         [](Cell, Cell) { return true; });
@@ -115,6 +118,7 @@ class Smoother {
   const Grid& grid_;
   const SmoothingOptions& options_;
   const std::uint8_t* cells_;
+  const std::uint8_t* costs_;  // padded as cells_; null without a layer
   std::uint64_t checked_ = 0;
 };
 
@@ -132,16 +136,16 @@ bool line_of_sight(const Grid& grid, Cell a, Cell b, DiagonalRule rule) {
 
 SmoothedPath smooth_path(const Grid& grid, std::span<const Cell> path,
                          const SmoothingOptions& options) {
-  if (!options.cell_costs.empty() && options.cell_costs.size() != grid.cell_count()) {
-    throw std::invalid_argument("cell costs hold " + std::to_string(options.cell_costs.size()) +
-                                " values for a grid of " + std::to_string(grid.cell_count()) +
-                                " cells");
+  if (const CellCosts* c = options.cell_costs; c != nullptr && !c->empty() && !c->matches(grid)) {
+    throw std::invalid_argument(
+        "the cost layer is " + std::to_string(c->width()) + " x " + std::to_string(c->height()) +
+        " for a grid of " + std::to_string(grid.width()) + " x " + std::to_string(grid.height()));
   }
   SmoothedPath out;
   if (path.empty()) return out;
   Smoother s(grid, options);
   const std::size_t n = path.size();
-  const bool costed = !options.cell_costs.empty();
+  const bool costed = options.cell_costs != nullptr && !options.cell_costs->empty();
   // Prefix sums of the input's cost, so that a sub-path's cost is one subtraction.
   std::vector<double> prefix(costed ? n : 0, 0.0);
   for (std::size_t k = 1; k < n; ++k) {

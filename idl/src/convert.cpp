@@ -122,17 +122,30 @@ Checked<core::Query> to_query(const PlanRequestMsg& msg) {
   return q;
 }
 
-Validation validate(const core::Grid& grid, const core::Query& query) {
+namespace {
+
+template <typename Check>
+Validation checked_by(Check check, const core::Grid& grid, const core::Query& query) {
   std::string message;
   core::Status status = core::Status::ok;
   try {
-    status = core::validate(grid, query, &message);
+    status = check(grid, query, &message);
   } catch (const std::exception& e) {
     return Validation::fail(StatusCode::internal, std::string("validate: ") + e.what());
   }
   if (status == core::Status::ok) return {};
   if (message.empty()) message = std::string(core::to_string(status));
   return Validation::fail(to_wire(status), std::move(message));
+}
+
+}  // namespace
+
+Validation validate(const core::Grid& grid, const core::Query& query) {
+  return checked_by(core::validate, grid, query);
+}
+
+Validation validate_parameters(const core::Grid& grid, const core::Query& query) {
+  return checked_by(core::validate_parameters, grid, query);
 }
 
 /// The wire's float resolution as the decimal it was written from: the shortest decimal that
@@ -221,6 +234,22 @@ Checked<RobotRequest> to_robot(const PlanRequestMsg& msg, const GridPlacement& p
   return r;
 }
 
+std::shared_ptr<const core::CellCosts> occupancy_costs(const OccupancyGridMsg& msg) {
+  const std::int8_t threshold =
+      msg.occupied_threshold == 0 ? kDefaultThreshold : msg.occupied_threshold;
+  const bool unknown_free = msg.unknown_is_free;
+  const bool any = std::any_of(msg.data.begin(), msg.data.end(), [&](std::int8_t v) {
+    return (v > 0 && v < threshold) || (v < 0 && unknown_free);
+  });
+  if (!any) return nullptr;
+  core::OccupancyCostOptions options;
+  options.free_threshold = 0;
+  options.occupied_threshold = threshold;
+  options.unknown_cost = core::CellCosts::kMaxCost;
+  return std::make_shared<const core::CellCosts>(
+      core::costs_from_occupancy(msg.data, msg.width, msg.height, options));
+}
+
 Checked<PlanJob> to_job(const PlanRequestMsg& msg, const Limits& limits, const MapLookup& lookup) {
   PlanJob job;
   GridPlacement placement;
@@ -229,12 +258,14 @@ Checked<PlanJob> to_job(const PlanRequestMsg& msg, const Limits& limits, const M
     if (!grid) return grid.problem();
     job.grid = std::make_shared<const core::Grid>(std::move(grid).value());
     placement = placement_of(*inline_grid);
+    if (msg.costmap) job.occupancy_costs = occupancy_costs(*inline_grid);
   } else {
     const auto& ref = std::get<MapRefMsg>(msg.grid);
     if (lookup) {
       HeldGrid held = lookup(ref);
       job.grid = std::move(held.grid);
       placement = held.placement;
+      if (msg.costmap) job.occupancy_costs = std::move(held.costs);
     }
     if (!job.grid) {
       return Validation::fail(
@@ -250,8 +281,11 @@ Checked<PlanJob> to_job(const PlanRequestMsg& msg, const Limits& limits, const M
   auto robot = to_robot(msg, placement);
   if (!robot) return robot.problem();
   job.robot = std::move(robot).value();
-  if (job.robot.chooses_endpoints()) return job;
-  if (Validation v = validate(*job.grid, job.query); !v.ok()) return v;
+  // The cells the server chooses (poses, a tolerance) are checked by Engine::plan once chosen;
+  // the parameters are checked here all the same, so that a bad one never takes a queue slot.
+  const Validation v = job.robot.chooses_endpoints() ? validate_parameters(*job.grid, job.query)
+                                                     : validate(*job.grid, job.query);
+  if (!v.ok()) return v;
   return job;
 }
 

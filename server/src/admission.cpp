@@ -90,13 +90,20 @@ void Admission::admit(const wire::Received<wire::PlanRequestMsg>& sample, bool s
       (checked->robot.placement.resolution > 0 ? sizeof(core::Pose2D) : 0) +
       (checked->robot.smooth ? 2 * sizeof(core::Cell) : 0);
   // A footprint (a robot radius, an inflation) adds its inflated grid and cost layer while it is
-  // built, and a copy of the costs for smoothing: reserved even when a held map's is kept.
+  // built: reserved even when a held map's is kept.
   const FootprintSpec footprint = footprint_spec(checked->robot);
   const std::uint64_t footprint_need =
-      footprint_bytes(checked->grid->width(), checked->grid->height(), footprint) +
-      (footprint.has_costs() && checked->robot.smooth ? checked->grid->cell_count() : 0);
+      footprint_bytes(checked->grid->width(), checked->grid->height(), footprint);
+  // An inline costmap's value costs are held with its grid (a held map's are the store's).
+  const std::uint64_t inline_bytes =
+      inline_grid
+          ? checked->grid->padded_size() +
+                (checked->occupancy_costs
+                     ? core::cell_costs_bytes(checked->grid->width(), checked->grid->height())
+                     : 0)
+          : 0;
   const MemoryLedger::Need need{
-      inline_grid ? checked->grid->padded_size() : 0,
+      inline_bytes,
       core::Engine::workspace_bound(static_cast<std::size_t>(checked->grid->width()),
                                     static_cast<std::size_t>(checked->grid->height())) +
           path_cells * per_path_cell + footprint_need};
@@ -130,6 +137,7 @@ void Admission::admit(const wire::Received<wire::PlanRequestMsg>& sample, bool s
   job->grid = std::move(checked->grid);
   job->query = std::move(checked->query);
   job->robot = std::move(checked->robot);
+  job->occupancy_costs = std::move(checked->occupancy_costs);
   if (!inline_grid) job->footprints = &maps.footprints();
   job->received = now;
   job->timeout_ms = msg.timeout_ms == 0 ? options.default_timeout_ms

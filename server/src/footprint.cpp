@@ -3,6 +3,7 @@
 #include "footprint.hpp"
 
 #include <algorithm>
+#include <utility>
 
 namespace rstar::server {
 
@@ -16,8 +17,8 @@ FootprintSpec footprint_spec(const wire::RobotRequest& robot) {
   return s;
 }
 
-Footprint build_footprint(const std::shared_ptr<const core::Grid>& grid,
-                          const FootprintSpec& spec) {
+Footprint build_footprint(const std::shared_ptr<const core::Grid>& grid, const FootprintSpec& spec,
+                          const core::CellCosts* values) {
   Footprint f;
   if (!spec.any()) {
     f.inflated = grid;
@@ -31,8 +32,10 @@ Footprint build_footprint(const std::shared_ptr<const core::Grid>& grid,
     f.inflated = grid;
   }
   if (spec.has_costs()) {
-    f.costs = std::make_shared<const core::CellCosts>(core::inflation_costs(
-        field, spec.radius_cells, spec.inflation_cells, spec.scaling_per_cell));
+    core::CellCosts costs = core::inflation_costs(field, spec.radius_cells, spec.inflation_cells,
+                                                  spec.scaling_per_cell);
+    if (spec.raised_to_values && values != nullptr && !values->empty()) costs.raise_to(*values);
+    f.costs = std::make_shared<const core::CellCosts>(std::move(costs));
     f.bytes += core::cell_costs_bytes(grid->width(), grid->height());
   }
   return f;
@@ -52,7 +55,7 @@ void FootprintCache::drop_expired() const {
 }
 
 Footprint FootprintCache::get(const std::shared_ptr<const core::Grid>& grid,
-                              const FootprintSpec& spec) {
+                              const FootprintSpec& spec, const core::CellCosts* values) {
   {
     std::lock_guard lock(mutex_);
     drop_expired();
@@ -64,7 +67,7 @@ Footprint FootprintCache::get(const std::shared_ptr<const core::Grid>& grid,
       }
     }
   }
-  Footprint built = build_footprint(grid, spec);  // outside the lock: O(cells)
+  Footprint built = build_footprint(grid, spec, values);  // outside the lock: O(cells)
   std::lock_guard lock(mutex_);
   ++built_;
   drop_expired();

@@ -24,6 +24,9 @@ struct FootprintSpec {
   double radius_cells = 0;
   double inflation_cells = 0;   ///< the inflation radius; costs only beyond radius_cells
   double scaling_per_cell = 0;  ///< 0: no inflation cost
+  /// Costmap mode with an inflation cost: the inflation's layer raised to the costs of the grid's
+  /// own values (core::CellCosts::raise_to, Nav2's combination of layers), kept so.
+  bool raised_to_values = false;
   bool any() const { return radius_cells > 0 || has_costs(); }
   bool has_costs() const { return inflation_cells > radius_cells && scaling_per_cell > 0; }
   friend bool operator==(const FootprintSpec&, const FootprintSpec&) = default;
@@ -35,8 +38,11 @@ struct Footprint {
   std::shared_ptr<const core::CellCosts> costs;  ///< nullptr without inflation costs
   std::size_t bytes = 0;                         ///< what inflated (when new) and costs hold
 };
-/// Builds the footprint of `grid`. O(cells): the distance transform, then one pass each.
-Footprint build_footprint(const std::shared_ptr<const core::Grid>& grid, const FootprintSpec& spec);
+/// Builds the footprint of `grid`. O(cells): the distance transform, then one pass each. With
+/// spec.raised_to_values, `values` (the costs of the grid's occupancy values, its size) raises the
+/// inflation's layer.
+Footprint build_footprint(const std::shared_ptr<const core::Grid>& grid, const FootprintSpec& spec,
+                          const core::CellCosts* values = nullptr);
 /// The most bytes build_footprint holds for a width × height grid, while building and after
 /// (what a request's memory need adds for it).
 std::size_t footprint_bytes(std::int32_t width, std::int32_t height, const FootprintSpec& spec);
@@ -50,8 +56,10 @@ class FootprintCache {
   /// used ones is built for its request and not kept.
   static constexpr std::size_t kMaxBytes = std::size_t{256} << 20;
 
-  /// The footprint of a held grid, from the cache or built (and kept when it fits).
-  Footprint get(const std::shared_ptr<const core::Grid>& grid, const FootprintSpec& spec);
+  /// The footprint of a held grid, from the cache or built (and kept when it fits); `values` as
+  /// build_footprint's (a held grid's values' costs are the grid's, so the key holds them).
+  Footprint get(const std::shared_ptr<const core::Grid>& grid, const FootprintSpec& spec,
+                const core::CellCosts* values = nullptr);
   /// Bytes kept for grids still held (footprints of grids gone are dropped first).
   std::size_t bytes() const;
   std::uint64_t built() const;

@@ -37,6 +37,8 @@ struct Job {
   /// Where the footprint of a held map's grid is kept (nullptr for an inline grid: built for
   /// the request alone).
   FootprintCache* footprints = nullptr;
+  /// In costmap mode, the costs of the grid's values (wire::PlanJob::occupancy_costs).
+  std::shared_ptr<const core::CellCosts> occupancy_costs;
   Clock::time_point received;  ///< taken from DDS
   Clock::time_point deadline;  ///< received + the request's timeout (clamped)
   std::uint32_t timeout_ms = 0;

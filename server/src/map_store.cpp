@@ -20,7 +20,9 @@ std::string who(const std::optional<ParticipantId>& p) {
 }  // namespace
 
 void MapStore::count_owner(const Entry& e, int delta) {
-  const std::size_t grid_bytes = e.grid ? e.grid->padded_size() : 0;
+  const std::size_t grid_bytes =
+      (e.grid ? e.grid->padded_size() : 0) +
+      (e.costs ? core::cell_costs_bytes(e.costs->width(), e.costs->height()) : 0);
   if (delta > 0) {
     bytes_held_ += grid_bytes;
   } else {
@@ -119,6 +121,7 @@ MapStore::Update MapStore::apply(const wire::Received<wire::MapMsg>& sample,
   } else {
     entry.grid = std::make_shared<const core::Grid>(std::move(grid).value());
     entry.placement = wire::placement_of(msg.grid);
+    entry.costs = wire::occupancy_costs(msg.grid);
   }
   const std::uint32_t old_version = replacing ? old->second.version : 0;
   if (entry.grid) {
@@ -142,7 +145,7 @@ wire::HeldGrid MapStore::find(const wire::MapRefMsg& ref) const {
   const auto it = maps_.find(ref.map_id);
   if (it == maps_.end()) return {};
   if (ref.version != 0 && ref.version != it->second.version) return {};
-  return {it->second.grid, it->second.placement};
+  return {it->second.grid, it->second.placement, it->second.costs};
 }
 
 std::string MapStore::describe_miss(const wire::MapRefMsg& ref) const {

@@ -65,7 +65,8 @@ class MapStore {
   std::size_t size() const { return count_.load(std::memory_order_relaxed); }
   /// Ids remembered (held and refused).
   std::size_t ids() const { return maps_.size(); }
-  /// Bytes of the grids held and of their footprints kept (footprints()).
+  /// Bytes of the grids held (with their values' costs) and of their footprints kept
+  /// (footprints()).
   std::size_t bytes() const { return bytes_.load(std::memory_order_relaxed) + footprints_.bytes(); }
   /// The footprints of held grids, kept for requests by reference with a robot radius or an
   /// inflation (thread-safe; a cache, so reachable from a const store).
@@ -77,6 +78,9 @@ class MapStore {
     std::uint32_t version = 0;
     std::shared_ptr<const core::Grid> grid;  ///< nullptr when refused
     wire::GridPlacement placement;
+    /// The costs its values carry (costmap mode; wire::occupancy_costs), kept with the grid and
+    /// counted in bytes(); null for a map of obstacles only, as most are.
+    std::shared_ptr<const core::CellCosts> costs;
     std::string refused;                 ///< why, when refused
     std::optional<ParticipantId> owner;  ///< who published it first
   };

@@ -66,18 +66,26 @@ std::vector<core::Pose2D> smoothed_poses(const core::MapFrame& frame,
 }  // namespace
 
 wire::Checked<PlanningGrid> planning_grid(const std::shared_ptr<const core::Grid>& grid,
-                                          const wire::RobotRequest& robot, FootprintCache* cache) {
-  if (robot.costmap) return Validation::fail(StatusCode::invalid_params, kCostmapNotSupported);
-  const FootprintSpec spec = footprint_spec(robot);
+                                          const wire::RobotRequest& robot, FootprintCache* cache,
+                                          const std::shared_ptr<const core::CellCosts>& values) {
+  const bool costmap = robot.costmap && values != nullptr && !values->empty();
+  if (costmap && !values->matches(*grid)) {  // to_job builds both from one message
+    return Validation::fail(StatusCode::internal, "the costmap's costs do not match its grid");
+  }
+  FootprintSpec spec = footprint_spec(robot);
+  spec.raised_to_values = costmap && spec.has_costs();
   PlanningGrid out{grid, {}};
-  out.footprint =
-      cache != nullptr && spec.any() ? cache->get(grid, spec) : build_footprint(grid, spec);
+  const core::CellCosts* raise = spec.raised_to_values ? values.get() : nullptr;
+  out.footprint = cache != nullptr && spec.any() ? cache->get(grid, spec, raise)
+                                                 : build_footprint(grid, spec, raise);
+  if (costmap && !out.footprint.costs) out.footprint.costs = values;  // the values' costs alone
   return out;
 }
 
 RobotPlan plan_for_robot(core::Engine& engine, const std::shared_ptr<const core::Grid>& grid_ptr,
                          core::Query query, const wire::RobotRequest& robot,
-                         const core::Budget& budget, FootprintCache* cache) {
+                         const core::Budget& budget, FootprintCache* cache,
+                         const std::shared_ptr<const core::CellCosts>& values) {
   const core::Grid& grid = *grid_ptr;
   RobotPlan out;
   const std::optional<core::MapFrame> frame = frame_of(grid, robot.placement);
@@ -98,7 +106,7 @@ RobotPlan plan_for_robot(core::Engine& engine, const std::shared_ptr<const core:
     return out;
   }
 
-  const auto grids = planning_grid(grid_ptr, robot, cache);
+  const auto grids = planning_grid(grid_ptr, robot, cache, values);
   if (!grids) {
     out.result = outcome(core::Status::invalid_params, grids.problem().message);
     return out;
@@ -201,17 +209,7 @@ RobotPlan plan_for_robot(core::Engine& engine, const std::shared_ptr<const core:
     core::SmoothingOptions options;
     options.diagonal = query.diagonal;
     // Smoothing keeps off walls as the plan did: a shortcut may not raise the path's cost.
-    std::vector<std::uint8_t> unpadded_costs;
-    if (costs != nullptr) {  // smooth_path takes the layer unpadded: one row at a time
-      const auto width = static_cast<std::size_t>(grid.width());
-      unpadded_costs.resize(grid.cell_count());
-      for (std::int32_t y = 0; y < grid.height(); ++y) {
-        const std::uint8_t* row =
-            costs->padded_data() + static_cast<std::size_t>(y + 1) * costs->padded_width() + 1;
-        std::copy_n(row, width, unpadded_costs.data() + static_cast<std::size_t>(y) * width);
-      }
-      options.cell_costs = unpadded_costs;
-    }
+    options.cell_costs = costs;
     core::SmoothedPath smoothed = core::smooth_path(inflated, out.result.path, options);
     out.smoothing_us =
         std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - t0)

@@ -38,12 +38,11 @@ struct PlanningGrid {
 
 /// The planning grid for a request's robot members: the request's grid inflated by the robot's
 /// radius with the inflation's costs (footprint.hpp), from `cache` when given (a held map's) or
-/// built for this request. invalid_params for costmap mode (kCostmapNotSupported).
+/// built for this request. In costmap mode the costs of the grid's values (`values`, null when
+/// they carry none) are the layer, or raise the inflation's when there is one.
 wire::Checked<PlanningGrid> planning_grid(const std::shared_ptr<const core::Grid>& grid,
-                                          const wire::RobotRequest& robot, FootprintCache* cache);
-inline constexpr const char* kCostmapNotSupported =
-    "costmap mode is not supported by this server yet: a grid keeps only its obstacles once "
-    "converted (robot_radius and inflation are supported)";
+                                          const wire::RobotRequest& robot, FootprintCache* cache,
+                                          const std::shared_ptr<const core::CellCosts>& values);
 
 /// A plan with the reply's robot members.
 struct RobotPlan {
@@ -61,9 +60,12 @@ struct RobotPlan {
 
 /// Plans `query` on `grid` with the robot members (see the top of this file). Planning outcomes
 /// are in result.status; throws only what Engine::plan throws.
+/// `values`: the costs of the grid's occupancy values (wire::PlanJob::occupancy_costs), used in
+/// costmap mode.
 RobotPlan plan_for_robot(core::Engine& engine, const std::shared_ptr<const core::Grid>& grid,
                          core::Query query, const wire::RobotRequest& robot,
-                         const core::Budget& budget, FootprintCache* cache = nullptr);
+                         const core::Budget& budget, FootprintCache* cache = nullptr,
+                         const std::shared_ptr<const core::CellCosts>& values = nullptr);
 
 /// Moves the robot members into a reply that wire::to_reply made from plan.result: poses only
 /// when the reply is ok (a path too long for a reply is not sent, nor are its poses).

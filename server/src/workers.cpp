@@ -139,7 +139,8 @@ wire::PlanReplyMsg Workers::plan(core::Engine& engine, Job& job, Clock::time_poi
   if (job.stop.stop_requested()) {
     result.status = core::Status::cancelled;  // between pop() and here: the search would not see
   } else {                                    // it on a grid smaller than its check interval
-    planned = plan_for_robot(engine, job.grid, job.query, job.robot, budget, job.footprints);
+    planned = plan_for_robot(engine, job.grid, job.query, job.robot, budget, job.footprints,
+                             job.occupancy_costs);
   }
   if (result.status == core::Status::timeout) {
     result.message = "deadline of " + std::to_string(job.timeout_ms) + " ms reached after " +

@@ -309,17 +309,19 @@ TEST_F(CliDds, PlanTakesRobotOptionsOnARosMapAndPrintsThePoses) {
       << r.out;
 
   // --radius and --inflation reach the server and are planned (the one obstacle, pixel (15, 2),
-  // is far from start and goal); --costmap reaches it and is refused, not planned yet.
+  // is far from start and goal); --costmap reaches it, and on this trinary map (values 0, 100 and
+  // -1 only: no costs) plans the path it plans without.
   for (const std::vector<std::string>& extra :
        std::vector<std::vector<std::string>>{{"--radius", "0.5"}, {"--inflation", "0.5,2"}}) {
     r = run(with(base, with({"--start-pose", "0.1,2.3", "--goal-pose", "3,3"}, extra)));
     EXPECT_EQ(r.code, kExitOk) << extra.front() << ": " << r.err << r.out;
   }
+  r = run(with(base, {"--start-pose", "0.1,2.3", "--goal-pose", "3,3"}));
+  ASSERT_EQ(r.code, kExitOk) << r.err;
+  const auto without = json::parse(r.out)["path"];
   r = run(with(base, {"--start-pose", "0.1,2.3", "--goal-pose", "3,3", "--costmap"}));
-  EXPECT_EQ(r.code, kExitNotOk) << r.err;
-  EXPECT_NE(json::parse(r.out)["message"].get<std::string>().find("costmap mode is not supported"),
-            std::string::npos)
-      << r.out;
+  ASSERT_EQ(r.code, kExitOk) << r.err << r.out;
+  EXPECT_EQ(json::parse(r.out)["path"], without) << r.out;
 
   // Bad robot options are the command line's fault.
   for (const std::vector<std::string>& extra : std::vector<std::vector<std::string>>{

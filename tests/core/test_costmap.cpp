@@ -247,6 +247,24 @@ TEST(CellCosts, RefusesCostsAboveTheScaleAndCellsOutside) {
   EXPECT_FALSE(c.matches(Grid(2, 3)));
 }
 
+TEST(CellCosts, RaiseToKeepsTheLargerCostOfEachCell) {
+  CellCosts a(3, 2);
+  CellCosts b(3, 2);
+  const std::vector<std::uint8_t> a0 = {5, 0, 200};
+  const std::vector<std::uint8_t> b0 = {3, 7, 252};
+  const std::vector<std::uint8_t> b1 = {0, 0, 9};
+  a.assign_row(0, a0);
+  b.assign_row(0, b0);
+  b.assign_row(1, b1);
+  a.raise_to(b);
+  const std::uint8_t want[2][3] = {{5, 7, 252}, {0, 0, 9}};
+  for (int y = 0; y < 2; ++y)
+    for (int x = 0; x < 3; ++x)
+      EXPECT_EQ(a.at({x, y}), want[y][x]) << x << "," << y;
+  EXPECT_EQ(b.at({0, 0}), 3);  // the other is left as it was
+  EXPECT_THROW(a.raise_to(CellCosts(2, 3)), std::invalid_argument);
+}
+
 TEST(OccupancyCosts, LinearBetweenFreeAndOccupied) {
   // free ≤ 10 → 0; ≥ 60 → 252; 11 → 1, 59 → 252, between linearly: 1 + round(251 · (v − 11) /
   // 48).

@@ -149,9 +149,9 @@ TEST(Smoothing, AShortcutMayNotRaiseThePathsCost) {
   // A costly strip on row 2, x = 3..6. The input goes around it along row 0; the straight line
   // (0,2)-(9,2) would cross the strip.
   const Grid g(10, 5);
-  std::vector<std::uint8_t> costs(g.cell_count(), 0);
+  CellCosts costs(10, 5);
   for (int x = 3; x <= 6; ++x)
-    costs[static_cast<std::size_t>(2 * 10 + x)] = 100;
+    costs.set({x, 2}, 100);
   std::vector<Cell> around = {{0, 2}, {1, 1}, {2, 0}};
   for (int x = 3; x <= 7; ++x)
     around.push_back({x, 0});
@@ -159,23 +159,23 @@ TEST(Smoothing, AShortcutMayNotRaiseThePathsCost) {
   around.push_back({9, 2});
   EXPECT_EQ(smooth_path(g, around).waypoints.size(), 2u);  // without costs: straight
   SmoothingOptions o;
-  o.cell_costs = costs;
+  o.cell_costs = &costs;
   const SmoothedPath s = smooth_path(g, around, o);
   EXPECT_EQ(s.input_cost, 0);
   EXPECT_EQ(s.cost, 0);
   EXPECT_GT(s.waypoints.size(), 2u);
   EXPECT_LE(s.length, s.input_length);
   for (const Cell c : s.dense)
-    EXPECT_EQ(costs[static_cast<std::size_t>(c.y * 10 + c.x)], 0);
+    EXPECT_EQ(costs.at(c), 0);
   // The cost of a straight step is half of each cell's: (0,2)-(1,2) with costs 10 and 30 is 20.
-  std::vector<std::uint8_t> two(g.cell_count(), 0);
-  two[20] = 10;
-  two[21] = 30;
-  o.cell_costs = two;
+  CellCosts two(10, 5);
+  two.set({0, 2}, 10);
+  two.set({1, 2}, 30);
+  o.cell_costs = &two;
   const std::vector<Cell> step = {{0, 2}, {1, 2}};
   EXPECT_NEAR(smooth_path(g, step, o).cost, 20.0, 1e-12);
-  std::vector<std::uint8_t> wrong(3, 0);
-  o.cell_costs = wrong;
+  const CellCosts wrong(3, 1);
+  o.cell_costs = &wrong;
   EXPECT_THROW(smooth_path(g, step, o), std::invalid_argument);
 }
 

@@ -265,12 +265,8 @@ void check_request(const wire::PlanRequestMsg& msg, const wire::Limits& limits) 
                          q.variant == msg.variant && q.seed == msg.seed &&
                          q.diagonal == msg.diagonal,
                      "the query does not carry the request's fields");
-  // For those, to_job leaves the whole of core::validate to Engine::plan (the parameters
-  // included: an out-of-range weight is answered invalid_params by the worker, not at intake).
-  if (!job->robot.chooses_endpoints()) {
-    RSTAR_FUZZ_REQUIRE(std::isfinite(q.weight) && (q.weight == 0 || q.weight >= 1),
-                       "an accepted weight outside its range");
-  }
+  RSTAR_FUZZ_REQUIRE(std::isfinite(q.weight) && (q.weight == 0 || q.weight >= 1),
+                     "an accepted weight outside its range");
   if (grid.cell_count() <= 4096 && !job->robot.chooses_endpoints()) check_plan(grid, q);
 }
 

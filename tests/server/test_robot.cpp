@@ -311,21 +311,13 @@ TEST(RobotDds, ARequestWithOnlyTodaysMembersPlansAsBefore) {
   EXPECT_EQ(reply->note, "");
 }
 
-TEST(RobotDds, CostmapModeIsRefusedAndBoundsAreChecked) {
+TEST(RobotDds, TheRobotMembersBoundsAreChecked) {
   Harness h(kDomain + 6);
   ASSERT_TRUE(h.connected);
   wire::PlanRequestMsg msg = astar_request(grid_msg(10, 6, kRes, kOrigin, kWall));
   msg.start = {0, 0};
   msg.goal = {9, 5};
-  msg.costmap = true;
-  {
-    const auto reply = h.plan(msg);
-    ASSERT_TRUE(reply);
-    EXPECT_EQ(reply->status, StatusCode::invalid_params);
-    EXPECT_EQ(reply->message, kCostmapNotSupported);
-  }
   // Out of bounds: over 1000 cells' worth of radius, a negative tolerance, a non-finite pose.
-  msg.costmap = false;
   msg.robot_radius = 1000 * kRes + 1;
   auto reply = h.plan(msg);
   ASSERT_TRUE(reply);
@@ -495,6 +487,127 @@ TEST(RobotDds, AHeldMapsFootprintIsBuiltOncePerVersionAndParameters) {
   c = h.server.counters();
   EXPECT_EQ(c.footprints_built, 3u);
   EXPECT_EQ(reply->path, first);
+}
+
+/// A 30 x 9 corridor walled on rows 0 and 8 with a band of mud: occupancy 50 (free, below the
+/// default threshold 65) on rows 1..5 from x = 5 to 24; rows 6 and 7 are clean.
+wire::OccupancyGridMsg mud_grid() {
+  std::vector<core::Cell> walls;
+  for (int x = 0; x < 30; ++x) {
+    walls.push_back({x, 0});
+    walls.push_back({x, 8});
+  }
+  wire::OccupancyGridMsg g = grid_msg(30, 9, 0.1, {0, 0, 0}, walls);
+  for (int y = 1; y <= 5; ++y)
+    for (int x = 5; x <= 24; ++x)
+      g.data[static_cast<std::size_t>(y * 30 + x)] = 50;
+  return g;
+}
+
+std::int8_t value_at(const wire::OccupancyGridMsg& g, core::Cell c) {
+  return g.data[static_cast<std::size_t>(c.y) * static_cast<std::size_t>(g.width) +
+                static_cast<std::size_t>(c.x)];
+}
+
+// Costmap mode: occupancy values between free and the occupied threshold are traversal costs.
+// Without it the mud is free and A* runs straight through it along row 2; with it the path goes
+// round by the clean rows, valid and never on mud between x = 6 and 23 (core's tests hold A*
+// under cell costs to an independent Dijkstra). The same request in-process (the server's robot
+// part) gives the same path. A grid whose values are only 0 and 100 plans in costmap mode as
+// without. (Domain 87.)
+TEST(RobotDds, CostmapModeTakesTheValuesBetweenFreeAndOccupiedAsCosts) {
+  Harness h(kDomain + 11);
+  ASSERT_TRUE(h.connected);
+  const wire::OccupancyGridMsg g = mud_grid();
+  wire::PlanRequestMsg msg = astar_request(g);
+  msg.costs.octile = true;
+  msg.start = {1, 2};
+  msg.goal = {28, 2};
+  const auto plain = h.plan(msg);
+  ASSERT_TRUE(plain);
+  ASSERT_EQ(plain->status, StatusCode::ok) << plain->message;
+  for (const core::Cell c : plain->path)
+    EXPECT_EQ(c.y, 2);
+  EXPECT_NEAR(plain->telemetry.cost, 27.0, 1e-9);  // 27 straight moves of 1, no cell costs
+
+  msg.costmap = true;
+  const auto around = h.plan(msg);
+  ASSERT_TRUE(around);
+  ASSERT_EQ(around->status, StatusCode::ok) << around->message;
+  EXPECT_EQ(path_problem(g, around->path, msg.start, msg.goal), "");
+  for (const core::Cell c : around->path)
+    if (c.x >= 6 && c.x <= 23) {
+      EXPECT_EQ(value_at(g, c), 0) << "on mud at " << c.x << "," << c.y;
+    }
+  EXPECT_GT(around->telemetry.length, plain->telemetry.length);
+
+  core::Engine engine;
+  const auto job = wire::to_job(msg);
+  ASSERT_TRUE(job) << job.problem().message;
+  ASSERT_NE(job->occupancy_costs, nullptr);
+  const RobotPlan local =
+      plan_for_robot(engine, job->grid, job->query, job->robot, {}, nullptr, job->occupancy_costs);
+  EXPECT_EQ(local.result.path, around->path);
+  EXPECT_EQ(local.result.telemetry.cost, around->telemetry.cost);
+
+  // Only 0 and 100: no costs, the same plan as without.
+  wire::PlanRequestMsg trinary = msg;
+  std::get<wire::OccupancyGridMsg>(trinary.grid).data = grid_msg(30, 9, 0.1, {0, 0, 0}, {}).data;
+  EXPECT_EQ(wire::to_job(trinary)->occupancy_costs, nullptr);
+  const auto free_costmap = h.plan(trinary);
+  ASSERT_TRUE(free_costmap);
+  ASSERT_EQ(free_costmap->status, StatusCode::ok) << free_costmap->message;
+  EXPECT_EQ(free_costmap->path, plain->path);
+}
+
+// A costmap held by reference keeps its values' costs with it (test_units counts their bytes)
+// and plans as the same costmap inline; with an inflation cost as well, the inflation's layer is
+// raised to the values' costs and kept in the footprint cache like any other footprint: built
+// once, then reused. (Domain 88.)
+TEST(RobotDds, AHeldCostmapPlansAsInlineAndItsCombinedLayerIsKept) {
+  Harness h(kDomain + 12);
+  ASSERT_TRUE(h.connected);
+  wire::MapMsg map;
+  map.map_id = "robot-costmap";
+  map.version = 1;
+  map.grid = mud_grid();
+  h.client.publish(map);
+  ASSERT_TRUE(h.server.wait_until([](const ServerCounters& c) { return c.maps == 1; },
+                                  std::chrono::milliseconds(30'000)));
+
+  wire::PlanRequestMsg inline_msg = astar_request(map.grid);
+  inline_msg.costs.octile = true;
+  inline_msg.start = {1, 2};
+  inline_msg.goal = {28, 2};
+  inline_msg.costmap = true;
+  wire::PlanRequestMsg held_msg = inline_msg;
+  held_msg.grid = wire::MapRefMsg{map.map_id, 0};
+  const auto in = h.plan(inline_msg);
+  const auto held = h.plan(held_msg);
+  ASSERT_TRUE(in && held);
+  ASSERT_EQ(in->status, StatusCode::ok) << in->message;
+  ASSERT_EQ(held->status, StatusCode::ok) << held->message;
+  EXPECT_EQ(held->path, in->path);
+  EXPECT_EQ(held->telemetry.cost, in->telemetry.cost);
+
+  held_msg.inflation_radius = 0.3;
+  held_msg.cost_scaling_factor = 5;
+  std::vector<core::Cell> first;
+  for (int i = 0; i < 2; ++i) {
+    const auto reply = h.plan(held_msg);
+    ASSERT_TRUE(reply);
+    ASSERT_EQ(reply->status, StatusCode::ok) << reply->message;
+    EXPECT_EQ(path_problem(map.grid, reply->path, held_msg.start, held_msg.goal), "");
+    for (const core::Cell c : reply->path)
+      if (c.x >= 6 && c.x <= 23) {
+        EXPECT_EQ(value_at(map.grid, c), 0) << c.x << "," << c.y;
+      }
+    if (i == 0) first = reply->path;
+    EXPECT_EQ(reply->path, first);
+  }
+  const ServerCounters c = h.server.counters();
+  EXPECT_EQ(c.footprints_built, 1u);
+  EXPECT_EQ(c.footprints_reused, 1u);
 }
 
 }  // namespace

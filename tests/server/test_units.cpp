@@ -373,6 +373,28 @@ TEST(MapStore, HoldsTheNewestVersionAndSaysWhatItHolds) {
   EXPECT_THAT(store.describe_miss({"lab", 0}), HasSubstr("holds no maps"));
 }
 
+// A costmap's values between free and occupied become a cost layer kept with its grid and
+// counted in the store's bytes; a map of obstacles only keeps none. Padded bytes: (w + 2)(h + 2).
+TEST(MapStore, KeepsACostmapsCostsWithItsGridAndCountsThem) {
+  Store store(wire::Limits{1000, 100});
+  Anonymous plain = anyone("plain", 1, 8);
+  ASSERT_EQ(store.apply(plain).kind, MapStore::Update::Kind::stored);
+  EXPECT_EQ(store.find({"plain", 0}).costs, nullptr);
+  EXPECT_EQ(store.bytes(), 10u * 10u);
+  Anonymous costly = anyone("costly", 1, 8);
+  costly.sample.msg.grid.data[9] = 30;  // cell (1, 1): below the threshold 65, a cost
+  ASSERT_EQ(store.apply(costly).kind, MapStore::Update::Kind::stored);
+  const wire::HeldGrid held = store.find({"costly", 0});
+  ASSERT_NE(held.costs, nullptr);
+  EXPECT_TRUE(held.costs->matches(*held.grid));
+  EXPECT_GT(held.costs->at({1, 1}), 0);
+  EXPECT_EQ(held.costs->at({2, 1}), 0);
+  EXPECT_TRUE(held.grid->is_free({1, 1}));
+  EXPECT_EQ(store.bytes(), 3u * 10u * 10u);
+  EXPECT_EQ(store.apply(anyone("costly", 0, 1, false)).kind, MapStore::Update::Kind::removed);
+  EXPECT_EQ(store.bytes(), 10u * 10u);
+}
+
 TEST(MapStore, HoldsAtMostItsLimitOfGridsAndRemembersAtMostItsLimitOfIds) {
   Store store(wire::Limits{1000, 100});
   for (std::size_t i = 0; i < MapStore::kMaxMaps; ++i)

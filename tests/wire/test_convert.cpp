@@ -517,6 +517,32 @@ TEST(ConvertCore, JobChecksStartAndGoalThroughCore) {
   EXPECT_EQ(job.problem().code, StatusCode::invalid_params);
 }
 
+// A request whose cells the server chooses (a goal tolerance here) is not held to its cells at
+// intake (a blocked goal may move), but its parameters are: a weight out of range never takes a
+// queue slot.
+TEST(ConvertCore, AJobWhoseEndpointsTheServerChoosesHasItsParametersCheckedAtOnce) {
+  PlanRequestMsg msg = small_inline_request();
+  std::get<OccupancyGridMsg>(msg.grid).resolution = 0.5F;
+  msg.goal_tolerance = 1.0;
+  msg.goal = {0, 1};  // blocked: the worker moves it within the tolerance
+  auto job = to_job(msg);
+  ASSERT_TRUE(job) << job.problem().message;
+  EXPECT_TRUE(job->robot.chooses_endpoints());
+  for (const double weight : {0.5, 1001.0}) {
+    msg.weight = weight;
+    job = to_job(msg);
+    ASSERT_FALSE(job) << weight;
+    EXPECT_EQ(job.problem().code, StatusCode::invalid_params);
+    EXPECT_THAT(job.problem().message, HasSubstr("weight"));
+  }
+  msg.weight = 2;  // in range, but A* takes none: core::validate's rule, not to_query's
+  ASSERT_TRUE(to_query(msg));
+  job = to_job(msg);
+  ASSERT_FALSE(job);
+  EXPECT_EQ(job.problem().code, StatusCode::invalid_params);
+  EXPECT_THAT(job.problem().message, HasSubstr("A* takes no weight"));
+}
+
 TEST(ConvertCore, JobByReferenceUsesTheLookup) {
   PlanRequestMsg msg = small_inline_request();
   const auto stored =

@@ -109,6 +109,10 @@ class CellCosts {
   void assign_row(std::int32_t y, std::span<const std::uint8_t> costs);
   /// The largest cost in the layer (0 for an empty one). O(cells).
   std::uint8_t max_cost() const;
+  /// Each cell's cost becomes the larger of its own and `other`'s (how Nav2's master costmap
+  /// combines its layers): an inflation layer and a costmap's own costs, say. Throws
+  /// std::invalid_argument when the sizes differ. O(cells).
+  void raise_to(const CellCosts& other);
 
   // Padded access for the searches: the same layout as Grid::padded_data().
   std::uint32_t padded_width() const { return static_cast<std::uint32_t>(width_ + 2); }

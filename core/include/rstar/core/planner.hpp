@@ -190,5 +190,8 @@ class Engine {
 /// The validation Engine::plan does first: start_invalid / goal_invalid / invalid_params with a
 /// message a person can act on, or ok.
 Status validate(const Grid& grid, const Query& query, std::string* message);
+/// The same without the start and goal checks: the parameters alone (cost model, weight, cell
+/// costs, penalty, the algorithm's own), for a caller that chooses the endpoints later.
+Status validate_parameters(const Grid& grid, const Query& query, std::string* message);
 
 }  // namespace rstar::core

@@ -33,15 +33,16 @@
 #include <vector>
 
 #include "rstar/core/cost_model.hpp"
+#include "rstar/core/costmap.hpp"
 #include "rstar/core/grid.hpp"
 
 namespace rstar::core {
 
 struct SmoothingOptions {
   DiagonalRule diagonal = DiagonalRule::no_corner_cutting;
-  /// Empty, or one cost per unpadded cell (row-major, 0 = none): then a shortcut may not raise the
-  /// path's cost.
-  std::span<const std::uint8_t> cell_costs;
+  /// Null, or the cost layer the plan minimised (the grid's size; an empty layer is none): then a
+  /// shortcut may not raise the path's cost. Not owned; it must outlive the call.
+  const CellCosts* cell_costs = nullptr;
   /// Longest shortcut, in path cells spanned; 0 = no limit.
   std::size_t max_span = 0;
   /// Cells the line-of-sight tests may visit in all (checked before each test, so one segment's

@@ -9,6 +9,7 @@
 #include <memory>
 #include <utility>
 
+#include "rstar/core/costmap.hpp"
 #include "rstar/core/grid.hpp"
 #include "rstar/core/map_frame.hpp"
 #include "rstar/core/planner.hpp"
@@ -39,6 +40,8 @@ Checked<core::Query> to_query(const PlanRequestMsg& msg);
 /// core::validate() with its outcome as a wire code: start_invalid, goal_invalid, invalid_params,
 /// or ok.
 Validation validate(const core::Grid& grid, const core::Query& query);
+/// core::validate_parameters() the same way: everything but the start and goal cells.
+Validation validate_parameters(const core::Grid& grid, const core::Query& query);
 
 /// Where a grid lies in the map frame (OccupancyGrid's resolution and origin); resolution 0 =
 /// unknown (no poses).
@@ -49,13 +52,22 @@ struct GridPlacement {
 };
 GridPlacement placement_of(const OccupancyGridMsg& grid);
 
-/// A grid the server holds, with its placement.
+/// The costs a grid's occupancy values carry, for costmap mode: core::costs_from_occupancy with
+/// the grid's threshold (a value v with 0 < v < threshold costs 1..252, linearly; an unknown cell
+/// of a grid whose unknown cells are free costs 252). Null when no value lies strictly between
+/// free and the threshold and no unknown cell is free: such a grid costs nothing beyond its
+/// obstacles. For a message to_grid accepted (throws std::invalid_argument otherwise). O(cells);
+/// the layer holds core::cell_costs_bytes(width, height).
+std::shared_ptr<const core::CellCosts> occupancy_costs(const OccupancyGridMsg& msg);
+
+/// A grid the server holds, with its placement and the costs its values carry (null: none).
 struct HeldGrid {
   HeldGrid(std::shared_ptr<const core::Grid> g = nullptr,  // NOLINT: implicit by design
-           GridPlacement p = {})
-      : grid(std::move(g)), placement(p) {}
+           GridPlacement p = {}, std::shared_ptr<const core::CellCosts> c = nullptr)
+      : grid(std::move(g)), placement(p), costs(std::move(c)) {}
   std::shared_ptr<const core::Grid> grid;
   GridPlacement placement;
+  std::shared_ptr<const core::CellCosts> costs;
 };
 
 /// The server's map store: the grid a reference names, or a null grid when it has none.
@@ -96,12 +108,15 @@ Checked<RobotRequest> to_robot(const PlanRequestMsg& msg, const GridPlacement& p
 
 /// A request made ready to plan: its grid (inline: to_grid; by reference: lookup, unknown_map
 /// when it finds nothing or there is no lookup), to_query, to_robot and validate, in that order;
-/// the first problem wins. When robot.chooses_endpoints(), validate is left to the planner (it
-/// runs again in Engine::plan, on the cells the server chose).
+/// the first problem wins. When robot.chooses_endpoints(), only validate_parameters: the cells
+/// are checked by Engine::plan once the server has chosen them.
 struct PlanJob {
   std::shared_ptr<const core::Grid> grid;
   core::Query query;
   RobotRequest robot;
+  /// With robot.costmap: the costs of the grid's values (occupancy_costs; a held map's kept
+  /// with it); null otherwise, or when the values carry none.
+  std::shared_ptr<const core::CellCosts> occupancy_costs;
 };
 Checked<PlanJob> to_job(const PlanRequestMsg& msg, const Limits& limits = {},
                         const MapLookup& lookup = {});
