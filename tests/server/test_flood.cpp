@@ -136,6 +136,7 @@ std::vector<Hostile> hostile_kinds(const wire::Guid& victim) {
 
 TEST(Flood, EveryHostileRequestIsRefusedWhileAWellBehavedClientIsServedAndMemoryStaysFlat) {
   const std::string partition = test::unique_partition();
+  rstar::test::children_keep_no_quarantine();  // its RSS judged under ASan too
   ChildProcess server =
       start_server(kDomain, partition, {"--queue", "64", "--max-cells", "1000000"});
   ASSERT_GT(server.pid(), 0) << server.error();
@@ -247,13 +248,14 @@ TEST(Flood, EveryHostileRequestIsRefusedWhileAWellBehavedClientIsServedAndMemory
   // Flat: after the warm-up the server grows by less than 5 % (and at most 4 MB of slack for
   // the allocator's rounding on a small heap). Under a sanitizer the process's memory is mostly
   // the sanitizer's own (ASan's quarantine, TSan's shadow and history grow with every access),
-  // so there the figure is printed but not judged; the release build judges it.
+  // so there the figure is printed but not judged; the release build judges it. ASan's own
+  // memory is mostly its quarantine, which the server is started without: judged there too.
   ASSERT_GT(rss_warm, 0);
   const long growth = rss_end - rss_warm;
-#ifndef RSTAR_SANITIZED
-  EXPECT_LT(growth, std::max(rss_warm / 20, 4096L))
-      << "rstar-server grew from " << rss_warm << " kB to " << rss_end << " kB";
-#endif
+  if (rstar::test::rss_is_judged()) {
+    EXPECT_LT(growth, std::max(rss_warm / 20, 4096L))
+        << "rstar-server grew from " << rss_warm << " kB to " << rss_end << " kB";
+  }
 
   std::printf(
       "flood: %zu hostile requests in %.1f s (%.0f/s, %zu write retries), all refused with their "

@@ -235,6 +235,7 @@ class RawRequestWriter {
 
 TEST(Garbage, RawGarbageOnTheRequestTopicLeavesTheServerServing) {
   const std::string partition = test::unique_partition();
+  rstar::test::children_keep_no_quarantine();  // its RSS judged under ASan too
   ChildProcess server(
       {.argv = {RSTAR_SERVER_BINARY, "--domain", std::to_string(kDomain), "--partition", partition,
                 "--workers", "1", "--log-level", "error"}});
@@ -455,11 +456,12 @@ TEST(Garbage, RawGarbageOnTheRequestTopicLeavesTheServerServing) {
               static_cast<double>(total_growth) /
                   static_cast<double>(per_kind * static_cast<std::size_t>(Garbage::kinds)));
   // A leak of the size an earlier probe suggested (~4.5 kB per refused sample, 100+ MB here)
-  // would show; the allocator's rounding and pools would not. Under a sanitizer the process's
-  // memory is mostly the sanitizer's, so there the figures are printed but not judged.
-#ifndef RSTAR_SANITIZED
-  EXPECT_LT(total_growth, 8 * 1024L) << "rstar-server grew by " << total_growth << " kB";
-#endif
+  // would show; the allocator's rounding and pools would not. Under TSan the process's memory is
+  // mostly TSan's, so there the figures are printed but not judged; under ASan the server runs
+  // without a quarantine (above) and is judged.
+  if (rstar::test::rss_is_judged()) {
+    EXPECT_LT(total_growth, 8 * 1024L) << "rstar-server grew by " << total_growth << " kB";
+  }
   EXPECT_EQ(server.stop().code, 0);
 }
 

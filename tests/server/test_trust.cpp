@@ -357,11 +357,12 @@ TEST(Budget, RequestsPastTheMemoryBudgetAreBusyAndOneThatNeverFitsIsTooLarge) {
 // rstar-server binary. Its reply comes by its timeout (the server's planning stops at the
 // deadline: its queue wait plus its planning time stay within the timeout + 50 ms), and within a
 // second of the reply the server's RSS is back within 64 MiB of what it was before. RSS is
-// judged only without a sanitizer (ASan's quarantine and TSan's shadow keep what is freed), where
-// it is printed. (Domain 187.)
+// judged in release and ASan builds (the server started without ASan's quarantine, which keeps
+// what is freed), and only printed under TSan (its shadow keeps it). (Domain 187.)
 TEST(Bounded, TheExhaustingRequestOfTheIssueEndsByItsTimeoutAndLeavesNoMemoryBehind) {
   const std::string partition = test::unique_partition();
   const std::uint32_t domain = kDomain + 7;
+  rstar::test::children_keep_no_quarantine();  // its RSS judged under ASan too
   rstar::test::ChildProcess server(
       {.argv = {RSTAR_SERVER_BINARY, "--domain", std::to_string(domain), "--partition", partition,
                 "--workers", "1", "--log-level", "warn"}});
@@ -409,9 +410,9 @@ TEST(Bounded, TheExhaustingRequestOfTheIssueEndsByItsTimeoutAndLeavesNoMemoryBeh
       std::string(client::to_string(big.status)).c_str(),
       static_cast<long long>(big.telemetry.time_us), static_cast<long long>(big.queue_wait.count()),
       before_kb, after_kb);
-#ifndef RSTAR_SANITIZED
-  EXPECT_LE(after_kb, before_kb + 64 * 1024);
-#endif
+  if (rstar::test::rss_is_judged()) {
+    EXPECT_LE(after_kb, before_kb + 64 * 1024);
+  }
   server.stop();
 }
 

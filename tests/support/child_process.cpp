@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -199,6 +200,37 @@ long rss_kb(pid_t pid) {
     status.ignore(1 << 20, '\n');
   }
   return -1;
+}
+
+#if defined(__SANITIZE_THREAD__)
+#define RSTAR_TEST_TSAN 1
+#elif defined(__SANITIZE_ADDRESS__)
+#define RSTAR_TEST_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(thread_sanitizer)
+#define RSTAR_TEST_TSAN 1
+#elif __has_feature(address_sanitizer)
+#define RSTAR_TEST_ASAN 1
+#endif
+#endif
+
+bool rss_is_judged() {
+#if defined(RSTAR_TEST_TSAN)
+  return false;
+#else
+  return true;
+#endif
+}
+
+void children_keep_no_quarantine() {
+#if defined(RSTAR_TEST_ASAN)
+  const char* now = std::getenv("ASAN_OPTIONS");
+  std::string options = now != nullptr ? now : "";
+  if (options.find("quarantine_size_mb=0") != std::string::npos) return;
+  if (!options.empty()) options += ':';
+  options += "quarantine_size_mb=0:thread_local_quarantine_size_kb=0";
+  ::setenv("ASAN_OPTIONS", options.c_str(), 1);
+#endif
 }
 
 }  // namespace rstar::test

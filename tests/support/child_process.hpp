@@ -87,4 +87,15 @@ class ChildProcess {
 /// VmRSS of a process in kB; -1 when it cannot be read.
 long rss_kb(pid_t pid);
 
+/// Whether a child's RSS means what the release build's does, so that a bound on it can be
+/// judged: true in release and ASan builds, false under TSan, whose shadow memory and access
+/// history grow with every byte touched and are not given back. Under ASan it holds only for
+/// children started after children_keep_no_quarantine().
+bool rss_is_judged();
+/// Under ASan: children started from now on keep no quarantine (ASAN_OPTIONS gains
+/// quarantine_size_mb=0:thread_local_quarantine_size_kb=0), so memory they free goes back to
+/// their allocator at once as in a release build, instead of up to 256 MB of it staying resident
+/// to catch uses after free (the tests' own process keeps its quarantine). Nothing elsewhere.
+void children_keep_no_quarantine();
+
 }  // namespace rstar::test
