@@ -246,14 +246,14 @@ TEST(Flood, EveryHostileRequestIsRefusedWhileAWellBehavedClientIsServedAndMemory
   const double polite_max = polite_latency_ms.empty() ? 0 : polite_latency_ms.back();
 
   // Flat: after the warm-up the server grows by less than 5 % (and at most 4 MB of slack for
-  // the allocator's rounding on a small heap). Under a sanitizer the process's memory is mostly
-  // the sanitizer's own (ASan's quarantine, TSan's shadow and history grow with every access),
-  // so there the figure is printed but not judged; the release build judges it. ASan's own
-  // memory is mostly its quarantine, which the server is started without: judged there too.
+  // the allocator's rounding on a small heap; 8 MB under ASan, whose allocator makes every chunk
+  // larger: rss_growth_bound_kb). Judged in release and ASan builds (the server runs without
+  // ASan's quarantine, which would keep what it frees, above); printed only under TSan, whose
+  // shadow and history grow with every access.
   ASSERT_GT(rss_warm, 0);
   const long growth = rss_end - rss_warm;
   if (rstar::test::rss_is_judged()) {
-    EXPECT_LT(growth, std::max(rss_warm / 20, 4096L))
+    EXPECT_LT(growth, std::max(rss_warm / 20, rstar::test::rss_growth_bound_kb(4096)))
         << "rstar-server grew from " << rss_warm << " kB to " << rss_end << " kB";
   }
 

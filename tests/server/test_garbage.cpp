@@ -456,11 +456,13 @@ TEST(Garbage, RawGarbageOnTheRequestTopicLeavesTheServerServing) {
               static_cast<double>(total_growth) /
                   static_cast<double>(per_kind * static_cast<std::size_t>(Garbage::kinds)));
   // A leak of the size an earlier probe suggested (~4.5 kB per refused sample, 100+ MB here)
-  // would show; the allocator's rounding and pools would not. Under TSan the process's memory is
+  // would show; the allocator's rounding and pools would not (8 MB; 16 MB under ASan, whose
+  // allocator makes every chunk larger: rss_growth_bound_kb). Under TSan the process's memory is
   // mostly TSan's, so there the figures are printed but not judged; under ASan the server runs
   // without a quarantine (above) and is judged.
   if (rstar::test::rss_is_judged()) {
-    EXPECT_LT(total_growth, 8 * 1024L) << "rstar-server grew by " << total_growth << " kB";
+    EXPECT_LT(total_growth, rstar::test::rss_growth_bound_kb(8 * 1024L))
+        << "rstar-server grew by " << total_growth << " kB";
   }
   EXPECT_EQ(server.stop().code, 0);
 }

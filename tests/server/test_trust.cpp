@@ -358,7 +358,9 @@ TEST(Budget, RequestsPastTheMemoryBudgetAreBusyAndOneThatNeverFitsIsTooLarge) {
 // deadline: its queue wait plus its planning time stay within the timeout + 50 ms), and within a
 // second of the reply the server's RSS is back within 64 MiB of what it was before. RSS is
 // judged in release and ASan builds (the server started without ASan's quarantine, which keeps
-// what is freed), and only printed under TSan (its shadow keeps it). (Domain 187.)
+// what is freed), and only printed under TSan (its shadow keeps it). Under ASan the bound is the
+// release build's: the server's RSS, up to ~60 MB over right after the reply, was back at what
+// it was before within 250 ms (tests/README.md, "RSS bounds"). (Domain 187.)
 TEST(Bounded, TheExhaustingRequestOfTheIssueEndsByItsTimeoutAndLeavesNoMemoryBehind) {
   const std::string partition = test::unique_partition();
   const std::uint32_t domain = kDomain + 7;

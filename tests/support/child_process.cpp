@@ -222,6 +222,14 @@ bool rss_is_judged() {
 #endif
 }
 
+long rss_growth_bound_kb(long release_kb) {
+#if defined(RSTAR_TEST_ASAN)
+  return 2 * release_kb;
+#else
+  return release_kb;
+#endif
+}
+
 void children_keep_no_quarantine() {
 #if defined(RSTAR_TEST_ASAN)
   const char* now = std::getenv("ASAN_OPTIONS");

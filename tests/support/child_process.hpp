@@ -88,14 +88,22 @@ class ChildProcess {
 long rss_kb(pid_t pid);
 
 /// Whether a child's RSS means what the release build's does, so that a bound on it can be
-/// judged: true in release and ASan builds, false under TSan, whose shadow memory and access
-/// history grow with every byte touched and are not given back. Under ASan it holds only for
-/// children started after children_keep_no_quarantine().
+/// judged: true in release and ASan builds (ASan with rss_growth_bound_kb), false under TSan, whose
+/// shadow memory and access history grow with every byte touched and are not given back. Under ASan
+/// it holds only for children started after children_keep_no_quarantine().
 bool rss_is_judged();
 /// Under ASan: children started from now on keep no quarantine (ASAN_OPTIONS gains
 /// quarantine_size_mb=0:thread_local_quarantine_size_kb=0), so memory they free goes back to
 /// their allocator at once as in a release build, instead of up to 256 MB of it staying resident
 /// to catch uses after free (the tests' own process keeps its quarantine). Nothing elsewhere.
+/// It sets this process's environment (setenv): call it before the test starts threads.
 void children_keep_no_quarantine();
+/// A bound on a child's RSS growth set for a release build, in this build's terms: twice it under
+/// ASan, where the same work grows a server 1.3-1.9 times as much (medians, measured:
+/// tests/README.md, "RSS bounds"): ASan's allocator puts a redzone of 16 B to 2 kB, by the chunk's
+/// size, in front of every chunk and rounds chunks up to its size classes, and its shadow adds an
+/// eighth of what is touched. The bound itself, unchanged elsewhere. Meaningful only where
+/// rss_is_judged().
+long rss_growth_bound_kb(long release_kb);
 
 }  // namespace rstar::test
