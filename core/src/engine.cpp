@@ -1,5 +1,7 @@
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
+#include <stdexcept>
 #include <string>
 
 #include "grid_search.hpp"
@@ -81,6 +83,36 @@ Status validate_parameters(const Grid& grid, const Query& q, std::string* messag
   }
   if (message != nullptr) message->clear();
   return Status::ok;
+}
+
+double cost_of_path(const Query& query, const std::vector<Cell>& path) {
+  detail::CellCostTable table;
+  const bool layered = detail::make_cell_cost_table(query, table);
+  Cost sum = 0;
+  for (std::size_t i = 1; i < path.size(); ++i) {
+    const Cell a = path[i - 1];
+    const Cell b = path[i];
+    const std::int64_t dx = std::abs(static_cast<std::int64_t>(b.x) - a.x);
+    const std::int64_t dy = std::abs(static_cast<std::int64_t>(b.y) - a.y);
+    if (dx > 1 || dy > 1 || dx + dy == 0) {
+      throw std::invalid_argument("cost_of_path: cells " + std::to_string(i - 1) + " and " +
+                                  std::to_string(i) + " are not 8-adjacent");
+    }
+    const bool diagonal = dx == 1 && dy == 1;
+    if (!layered) {
+      sum += diagonal ? query.costs.diagonal : query.costs.straight;
+      continue;
+    }
+    const CellCosts& layer = *query.cell_costs;
+    if (b.x < 0 || b.y < 0 || b.x >= layer.width() || b.y >= layer.height()) {
+      throw std::out_of_range("cost_of_path: cell " + std::to_string(i) +
+                              " is outside the cost layer");
+    }
+    const std::size_t v = static_cast<std::size_t>(b.y + 1) * layer.padded_width() +
+                          static_cast<std::size_t>(b.x + 1);
+    sum += diagonal ? table.diagonal[table.cells[v]] : table.straight[table.cells[v]];
+  }
+  return query.costs.to_units(sum);
 }
 
 Engine::Engine()

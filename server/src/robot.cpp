@@ -188,6 +188,7 @@ RobotPlan plan_for_robot(core::Engine& engine, const std::shared_ptr<const core:
   if (out.result.status == core::Status::ok) {
     out.result.path = core::with_exit(start, std::move(out.result.path));
     out.result.telemetry.length = core::path_length(out.result.path);
+    out.result.telemetry.cost = core::cost_of_path(query, out.result.path);
     if (!start.exit_path.empty()) goal_moved = start.message;
     if (query.goal != requested_goal && frame) {
       const core::Pose2D used = frame->centre(query.goal);
@@ -217,6 +218,7 @@ RobotPlan plan_for_robot(core::Engine& engine, const std::shared_ptr<const core:
     if (frame) out.poses = smoothed_poses(*frame, smoothed, goal_yaw);
     out.result.telemetry.length = smoothed.length;
     out.result.path = std::move(smoothed.dense);
+    out.result.telemetry.cost = core::cost_of_path(query, out.result.path);  // the path sent
     return out;
   }
   finish(out);

@@ -37,3 +37,10 @@ target_link_libraries(rstar_costmap_bench PRIVATE rstar_build_flags rstar::core
   benchmark::benchmark)
 target_compile_definitions(rstar_costmap_bench PRIVATE
   RSTAR_DEFAULT_MAPS_DIR="${RSTAR_MAPS_DIR}")
+
+# What a robot's footprint costs a request on a held map: the server's robot part with the
+# footprint cache, against the request without one (prints figures; not a test).
+add_executable(rstar_robot_bench bench_robot.cpp)
+target_link_libraries(rstar_robot_bench PRIVATE rstar_build_flags rstar_server_internal)
+target_compile_definitions(rstar_robot_bench PRIVATE
+  RSTAR_DEFAULT_MAPS_DIR="${RSTAR_MAPS_DIR}")

@@ -241,10 +241,26 @@ TEST(CellCostSearch, WeightedAStarIsWithinWTimesOptimal) {
     ASSERT_GE(got, 0) << rep << ": " << why;
     ASSERT_LE(static_cast<double>(got), w * static_cast<double>(best)) << rep;
     ASSERT_DOUBLE_EQ(r.telemetry.cost, model.to_units(got)) << rep;
+    // core's own pricing of a path (for paths changed after the search) agrees with this file's.
+    ASSERT_DOUBLE_EQ(cost_of_path(q, r.path), model.to_units(got)) << rep;
     if (got > best) ++strictly_worse;
   }
   // The weight is used: some paths are not optimal.
   EXPECT_GT(strictly_worse, 0);
+}
+
+TEST(CellCostSearch, CostOfPathPricesEveryMoveAndRefusesAJump) {
+  Query q;
+  q.costs = CostModel::paper();
+  const std::vector<Cell> path = {{0, 0}, {1, 0}, {2, 1}};
+  EXPECT_DOUBLE_EQ(cost_of_path(q, path), 10 + 14);
+  CellCosts layer(3, 2);
+  layer.set({2, 1}, 126);  // half of 252: a diagonal into it costs 14 + round(14 * 2 * 0.5) = 28
+  q.cell_costs = &layer;
+  EXPECT_DOUBLE_EQ(cost_of_path(q, path), 10 + 28);
+  EXPECT_DOUBLE_EQ(cost_of_path(q, {}), 0);
+  EXPECT_THROW((void)cost_of_path(q, {{0, 0}, {2, 0}}), std::invalid_argument);
+  EXPECT_THROW((void)cost_of_path(q, {{2, 1}, {3, 1}}), std::out_of_range);
 }
 
 TEST(CellCostSearch, RStarReportsItsPathsCost) {

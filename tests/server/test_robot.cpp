@@ -271,6 +271,13 @@ TEST(RobotDds, SmoothingGivesAValidShorterDensePathAndReportsItsTime) {
   EXPECT_LT(reply->telemetry.length, reply->planned_length);  // a 301² rect bed has corners
   EXPECT_GT(reply->smoothing_us, 0);
   EXPECT_EQ(reply->poses.size(), reply->path.size());
+  // telemetry.cost is the cost of the path sent (the dense smoothed one), 10 / 14 per move.
+  double cost = 0;
+  for (std::size_t i = 1; i < reply->path.size(); ++i)
+    cost += reply->path[i].x != reply->path[i - 1].x && reply->path[i].y != reply->path[i - 1].y
+                ? 14
+                : 10;
+  EXPECT_EQ(reply->telemetry.cost, cost);
 
   // The same request in-process: core::Engine and the server's robot part give the same path.
   const auto job = wire::to_job(msg);

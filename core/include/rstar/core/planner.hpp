@@ -113,6 +113,12 @@ struct PlanResult {
 
 /// Length of a path in cell units: straight moves + sqrt(2) · diagonal moves.
 double path_length(const std::vector<Cell>& path);
+/// Cost of a path in user-facing cost units under the query's cost model and cell cost layer
+/// (Query::cell_costs, cost_penalty), as the searches price their moves: what telemetry.cost
+/// says of a path they return, for a path changed after the search (a start's exit, smoothing's
+/// dense path). Consecutive cells must be 8-adjacent; throws std::invalid_argument otherwise,
+/// std::out_of_range for a cell outside the cost layer.
+double cost_of_path(const Query& query, const std::vector<Cell>& path);
 /// Empty when the path is a valid 8-connected path from start to goal over free cells that obeys
 /// the diagonal rule; otherwise why not.
 std::string check_path(const Grid& grid, const std::vector<Cell>& path, Cell start, Cell goal,
