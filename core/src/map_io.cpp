@@ -599,13 +599,14 @@ RosMapMetadata parse_ros_map_yaml(std::string_view text, const std::filesystem::
 
     if (const YAML::Node mode = root["mode"]; mode.IsDefined() && !mode.IsNull()) {
       meta.mode = scalar_of(mode, "mode", source);
-      if (meta.mode == "scale" || meta.mode == "raw") {
-        fail(source, yaml_line(mode),
-             "mode '" + meta.mode + "' is not supported; only 'trinary' is");
-      }
-      if (meta.mode != "trinary") {
+      if (meta.mode != "trinary" && meta.mode != "scale" && meta.mode != "raw") {
         fail(source, yaml_line(mode),
              "unknown mode " + in_quotes(meta.mode) + " (map_server knows trinary, scale, raw)");
+      }
+      // Scale mode divides by the band between the thresholds.
+      if (meta.mode == "scale" && !(meta.free_thresh < meta.occupied_thresh)) {
+        fail(source, yaml_line(free),
+             "'free_thresh' must be below 'occupied_thresh' in scale mode");
       }
     }
   } catch (const YAML::Exception& e) {
@@ -614,44 +615,82 @@ RosMapMetadata parse_ros_map_yaml(std::string_view text, const std::filesystem::
   return meta;
 }
 
-RosMap parse_ros_map(const RosMapMetadata& metadata, std::string_view pgm,
-                     const OccupancyOptions& options) {
-  RosMap map;
+RosOccupancy parse_ros_occupancy(const RosMapMetadata& metadata, std::string_view pgm) {
+  RosOccupancy map;
   map.metadata = metadata;
   const std::string source = metadata.image.string();
   const PgmImage image = parse_pgm(pgm, source);
+  map.width = image.width;
+  map.height = image.height;
 
-  // Trinary mode through one lookup table per pixel value: p = (maxval − v)/maxval (v/maxval with
-  // negate), occupied when p > occupied_thresh, free when p < free_thresh, else unknown.
+  // One lookup table per pixel value, as map_server's modes read a pixel (map_io.hpp).
+  const double max = static_cast<double>(image.maxval);
+  const double occupied = metadata.occupied_thresh;
+  const double free = metadata.free_thresh;
   std::array<std::int8_t, 256> table{};
   for (std::uint32_t v = 0; v <= image.maxval; ++v) {
-    const double max = static_cast<double>(image.maxval);
-    const double p =
-        metadata.negate ? static_cast<double>(v) / max : (max - static_cast<double>(v)) / max;
-    table[v] = p > metadata.occupied_thresh ? std::int8_t{100}
-               : p < metadata.free_thresh   ? std::int8_t{0}
-                                            : std::int8_t{-1};
+    const double shade = static_cast<double>(v);
+    if (metadata.mode == "raw") {
+      const double level = std::round(255.0 * shade / max);  // exactly v when maxval is 255
+      table[v] = level <= 100 ? static_cast<std::int8_t>(level) : std::int8_t{-1};
+      continue;
+    }
+    const double p = metadata.negate ? shade / max : (max - shade) / max;
+    if (p > occupied) {
+      table[v] = 100;
+    } else if (p < free) {
+      table[v] = 0;
+    } else if (metadata.mode == "scale") {
+      // free ≤ p ≤ occupied and free < occupied (parse_ros_map_yaml): the ratio is in 0..1.
+      table[v] = static_cast<std::int8_t>(std::rint((p - free) / (occupied - free) * 100.0));
+    } else {
+      table[v] = -1;
+    }
   }
-  map.occupancy.resize(image.pixels.size());
+  map.values.resize(image.pixels.size());
   for (std::size_t i = 0; i < image.pixels.size(); ++i) {
     const auto v = static_cast<unsigned char>(image.pixels[i]);
     if (v > image.maxval) {
       fail(source, "pixel " + std::to_string(i) + " has value " + std::to_string(v) +
                        " above maxval " + std::to_string(image.maxval));
     }
-    map.occupancy[i] = table[v];
+    map.values[i] = table[v];
   }
-  map.grid = grid_from_occupancy(map.occupancy, image.width, image.height, options);
   return map;
 }
 
-RosMap read_ros_map(const std::filesystem::path& yaml_file, const OccupancyOptions& options) {
+RosOccupancy read_ros_occupancy(const RosMapMetadata& metadata) {
+  return parse_ros_occupancy(metadata, read_file(metadata.image));
+}
+
+RosOccupancy read_ros_occupancy(const std::filesystem::path& yaml_file) {
   const RosMapMetadata metadata = parse_ros_map_yaml(read_file(yaml_file), yaml_file);
   std::error_code ec;
   if (!fs::is_regular_file(metadata.image, ec)) {
     fail(yaml_file.string(), "image '" + metadata.image.string() + "' not found");
   }
-  return parse_ros_map(metadata, read_file(metadata.image), options);
+  return read_ros_occupancy(metadata);
+}
+
+namespace {
+
+RosMap ros_map_of(RosOccupancy occupancy, const OccupancyOptions& options) {
+  RosMap map;
+  map.grid = grid_from_occupancy(occupancy.values, occupancy.width, occupancy.height, options);
+  map.metadata = std::move(occupancy.metadata);
+  map.occupancy = std::move(occupancy.values);
+  return map;
+}
+
+}  // namespace
+
+RosMap parse_ros_map(const RosMapMetadata& metadata, std::string_view pgm,
+                     const OccupancyOptions& options) {
+  return ros_map_of(parse_ros_occupancy(metadata, pgm), options);
+}
+
+RosMap read_ros_map(const std::filesystem::path& yaml_file, const OccupancyOptions& options) {
+  return ros_map_of(read_ros_occupancy(yaml_file), options);
 }
 
 // ---- Dispatch ----------------------------------------------------------------------------------

@@ -1,8 +1,9 @@
 // The ROS map_server reader: the YAML metadata, then the PGM image it names, both from the fuzzer's
 // bytes. The input is the YAML text, a NUL byte, then the image's bytes (no NUL: the YAML alone).
 // Invariants: a refusal is a MapFormatError naming its file; metadata that parses satisfies what
-// parse_ros_map_yaml promises (resolution > 0, 0 <= free <= occupied <= 1, trinary mode); a map
-// that parses has one occupancy value per cell, each -1, 0 or 100, a grid of the image's size whose
+// parse_ros_map_yaml promises (resolution > 0, 0 <= free <= occupied <= 1, free < occupied in scale
+// mode, a mode map_server knows); a map that parses has one occupancy value per cell, each what its
+// mode writes (trinary -1, 0 or 100; scale 0..100; raw -1..100), a grid of the image's size whose
 // cells follow the occupancy under the options, and that grid round-trips through the Moving AI
 // writer.
 
@@ -39,7 +40,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   RSTAR_FUZZ_REQUIRE(meta.free_thresh >= 0 && meta.free_thresh <= meta.occupied_thresh &&
                          meta.occupied_thresh <= 1,
                      "thresholds out of order");
-  RSTAR_FUZZ_REQUIRE(meta.mode == "trinary", "a mode other than trinary parsed");
+  const bool trinary = meta.mode == "trinary";
+  const bool scale = meta.mode == "scale";
+  RSTAR_FUZZ_REQUIRE(trinary || scale || meta.mode == "raw", "an unknown mode parsed");
+  RSTAR_FUZZ_REQUIRE(!scale || meta.free_thresh < meta.occupied_thresh,
+                     "scale mode parsed with an empty band between the thresholds");
   RSTAR_FUZZ_REQUIRE(!meta.image.empty(), "an empty image path parsed");
   if (!has_image) return 0;
 
@@ -67,7 +72,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   for (std::int32_t y = 0; y < grid.height(); ++y) {
     for (std::int32_t x = 0; x < grid.width(); ++x, ++i) {
       const std::int8_t v = map.occupancy[i];
-      RSTAR_FUZZ_REQUIRE(v == -1 || v == 0 || v == 100, "occupancy value other than -1, 0, 100");
+      const bool in_mode = trinary ? (v == -1 || v == 0 || v == 100)
+                           : scale ? (v >= 0 && v <= 100)
+                                   : (v >= -1 && v <= 100);
+      RSTAR_FUZZ_REQUIRE(in_mode, "occupancy value " + std::to_string(v) + " in mode " + meta.mode);
       const bool blocked = v == -1 ? options.unknown_is_blocked : v >= options.occupied_threshold;
       RSTAR_FUZZ_REQUIRE(grid.is_blocked({x, y}) == blocked, "cell (" + std::to_string(x) + "," +
                                                                  std::to_string(y) +

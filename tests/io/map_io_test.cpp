@@ -366,6 +366,7 @@ TEST(RealMaps, DepotReadsWithTrinaryThresholds) {
   EXPECT_EQ(std::count(map.occupancy.begin(), map.occupancy.end(), -1), 0);
   EXPECT_EQ(map.grid.blocked_count(), 5947U);
   EXPECT_EQ(read_grid(*maps / "ros/depot.yaml"), map.grid);
+  EXPECT_EQ(read_ros_occupancy(*maps / "ros/depot.yaml").values, map.occupancy);
 }
 
 TEST(RealMaps, WarehouseReadsWithTrinaryThresholds) {
@@ -461,6 +462,138 @@ TEST(RosMap, AbsoluteImagePathAndModeDefault) {
   EXPECT_THAT(map.occupancy, ::testing::ElementsAre(0, 100));
 }
 
+// ---- The scale and raw modes: values worked by hand from map_server's rules (map_io.hpp)
+
+std::string yaml_with(const std::string& image, const std::string& mode, int negate,
+                      const std::string& occupied, const std::string& free) {
+  return "image: " + image + "\nmode: " + mode +
+         "\nresolution: 0.05\norigin: [0, 0, 0]\nnegate: " + std::to_string(negate) +
+         "\noccupied_thresh: " + occupied + "\nfree_thresh: " + free + "\n";
+}
+
+// maxval 4 and thresholds 0.25 / 0.75: every p = (4 − v)/4 is exact in binary, so p lands on
+// each threshold exactly. On occupied_thresh a pixel is not occupied (p > thresh is), and scale
+// mode gives it ratio 1 → 100; on free_thresh it is not free, ratio 0 → 0; trinary gives −1.
+TEST(RosMapModes, ThresholdsAtTheirEdgesInTrinaryAndScale) {
+  TempDir dir;
+  dir.write("edge.pgm", pgm(5, 1, {0, 1, 2, 3, 4}, 4));
+  // negate 0: p = 1, 0.75, 0.5, 0.25, 0.
+  EXPECT_THAT(
+      read_ros_occupancy(dir.write("t.yaml", yaml_with("edge.pgm", "trinary", 0, "0.75", "0.25")))
+          .values,
+      ::testing::ElementsAre(100, -1, -1, -1, 0));
+  EXPECT_THAT(
+      read_ros_occupancy(dir.write("s.yaml", yaml_with("edge.pgm", "scale", 0, "0.75", "0.25")))
+          .values,
+      ::testing::ElementsAre(100, 100, 50, 0, 0));
+  // negate 1: p = v/4 = 0, 0.25, 0.5, 0.75, 1.
+  EXPECT_THAT(
+      read_ros_occupancy(dir.write("tn.yaml", yaml_with("edge.pgm", "trinary", 1, "0.75", "0.25")))
+          .values,
+      ::testing::ElementsAre(0, -1, -1, -1, 100));
+  EXPECT_THAT(
+      read_ros_occupancy(dir.write("sn.yaml", yaml_with("edge.pgm", "scale", 1, "0.75", "0.25")))
+          .values,
+      ::testing::ElementsAre(0, 0, 50, 100, 100));
+}
+
+// maxval 255, thresholds 0.65 / 0.196, p = (255 − v)/255 and ratio = (p − 0.196)/0.454:
+//   0 → p 1 occupied: 100           255 → p 0 free: 0
+//   205 → p 0.196078, ratio 0.00017: rint(0.017) = 0      206 → p 0.19216 free: 0
+//   89 → p 0.65098 occupied: 100    90 → p 0.647059, ratio 0.99352: rint(99.35) = 99
+//   128 → p 0.498039, ratio 0.66528: rint(66.53) = 67 (99 · ratio truncated, ROS 1's, is 65)
+//   200 → p 0.215686, ratio 0.04336: rint(4.34) = 4
+// With negate p = v/255: 0 → 0; 255, 205, 206, 200 → occupied 100; 89 → p 0.34902, ratio
+// 0.33705: 34; 90 → p 0.352941, ratio 0.34569: 35; 128 → p 0.501961, ratio 0.67392: 67.
+TEST(RosMapModes, ScaleModeMapsTheBandOntoZeroToHundred) {
+  TempDir dir;
+  dir.write("band.pgm", pgm(4, 2, {0, 255, 205, 206, 89, 90, 128, 200}));
+  const RosOccupancy plain =
+      read_ros_occupancy(dir.write("s.yaml", yaml_with("band.pgm", "scale", 0, "0.65", "0.196")));
+  EXPECT_EQ(plain.metadata.mode, "scale");
+  EXPECT_EQ(plain.width, 4);
+  EXPECT_EQ(plain.height, 2);
+  // Row 0 is the image's top row.
+  EXPECT_THAT(plain.values, ::testing::ElementsAre(100, 0, 0, 0, 100, 99, 67, 4));
+  const RosOccupancy negated =
+      read_ros_occupancy(dir.write("n.yaml", yaml_with("band.pgm", "scale", 1, "0.65", "0.196")));
+  EXPECT_THAT(negated.values, ::testing::ElementsAre(0, 100, 100, 100, 34, 35, 67, 100));
+}
+
+// Rounding reaches both ends inside the band: thresholds 0.25 / 0.75, ratio = (p − 0.25)/0.5:
+//   64 → p 0.749020 (below 0.75), ratio 0.99804: rint(99.80) = 100;  65 → p 0.745098: 99
+//   191 → p 0.250980 (above 0.25), ratio 0.00196: rint(0.196) = 0;  190 → p 0.254902: 1
+TEST(RosMapModes, ScaleModeRoundsToHundredJustBelowTheOccupiedThreshold) {
+  TempDir dir;
+  dir.write("ends.pgm", pgm(4, 1, {64, 65, 191, 190}));
+  EXPECT_THAT(
+      read_ros_occupancy(dir.write("s.yaml", yaml_with("ends.pgm", "scale", 0, "0.75", "0.25")))
+          .values,
+      ::testing::ElementsAre(100, 99, 0, 1));
+  // The same pixels in trinary mode are all unknown.
+  EXPECT_THAT(
+      read_ros_occupancy(dir.write("t.yaml", yaml_with("ends.pgm", "trinary", 0, "0.75", "0.25")))
+          .values,
+      ::testing::ElementsAre(-1, -1, -1, -1));
+}
+
+// Raw mode: the pixel is the value when it is 0..100, else unknown; negate and the thresholds
+// change nothing. With maxval 4 the pixel is first scaled to 8 bits: round(255 · v/4) = 0, 64,
+// 128 (−1), 191 (−1), 255 (−1).
+TEST(RosMapModes, RawModeIsThePixelItself) {
+  TempDir dir;
+  dir.write("raw.pgm", pgm(8, 1, {0, 1, 50, 99, 100, 101, 254, 255}));
+  const std::vector<std::int8_t> expected = {0, 1, 50, 99, 100, -1, -1, -1};
+  EXPECT_EQ(read_ros_occupancy(dir.write("r.yaml", yaml_with("raw.pgm", "raw", 0, "0.65", "0.196")))
+                .values,
+            expected);
+  EXPECT_EQ(
+      read_ros_occupancy(dir.write("rn.yaml", yaml_with("raw.pgm", "raw", 1, "0.9", "0.1"))).values,
+      expected);
+  dir.write("raw4.pgm", pgm(5, 1, {0, 1, 2, 3, 4}, 4));
+  EXPECT_THAT(
+      read_ros_occupancy(dir.write("r4.yaml", yaml_with("raw4.pgm", "raw", 0, "0.65", "0.196")))
+          .values,
+      ::testing::ElementsAre(0, 64, -1, -1, -1));
+}
+
+// The grid of a scale or raw map follows its values under the options, as any occupancy: with
+// the default threshold 65 the values 67 and 99 block; with 100 only map_server's obstacles do.
+TEST(RosMapModes, TheGridFollowsTheValuesUnderTheOptions) {
+  TempDir dir;
+  dir.write("band.pgm", pgm(4, 2, {0, 255, 205, 206, 89, 90, 128, 200}));
+  const fs::path yaml = dir.write("s.yaml", yaml_with("band.pgm", "scale", 0, "0.65", "0.196"));
+  const RosMap map = read_ros_map(yaml);
+  EXPECT_EQ(map.occupancy, read_ros_occupancy(yaml).values);
+  EXPECT_THAT(picture(map.grid), ::testing::ElementsAre("@...", "@@@."));
+  EXPECT_THAT(picture(read_ros_map(yaml, {100, true}).grid),
+              ::testing::ElementsAre("@...", "@..."));
+  EXPECT_EQ(read_grid(yaml, {100, true}), read_ros_map(yaml, {100, true}).grid);
+  // Raw: -1 follows unknown_is_blocked.
+  dir.write("raw.pgm", pgm(4, 1, {0, 100, 101, 99}));
+  const fs::path raw = dir.write("r.yaml", yaml_with("raw.pgm", "raw", 0, "0.65", "0.196"));
+  EXPECT_THAT(picture(read_ros_map(raw, {100, true}).grid), ::testing::ElementsAre(".@@."));
+  EXPECT_THAT(picture(read_ros_map(raw, {100, false}).grid), ::testing::ElementsAre(".@.."));
+}
+
+// The three entry points agree, and the values keep the metadata they were read with.
+TEST(RosMapModes, ReadFromYamlMetadataOrBytesAlike) {
+  TempDir dir;
+  const std::string image = pgm(3, 2, {0, 128, 255, 90, 205, 64});
+  dir.write("m.pgm", image);
+  const fs::path yaml = dir.write("m.yaml", yaml_with("m.pgm", "scale", 0, "0.65", "0.196"));
+  const RosOccupancy from_yaml = read_ros_occupancy(yaml);
+  const RosOccupancy from_metadata = read_ros_occupancy(from_yaml.metadata);
+  const RosOccupancy from_bytes = parse_ros_occupancy(from_yaml.metadata, image);
+  EXPECT_EQ(from_yaml.metadata.image, dir.path() / "m.pgm");
+  EXPECT_EQ(from_metadata.values, from_yaml.values);
+  EXPECT_EQ(from_bytes.values, from_yaml.values);
+  EXPECT_EQ(from_bytes.width, 3);
+  EXPECT_EQ(from_bytes.height, 2);
+  EXPECT_THAT([&] { read_ros_occupancy(dir.write("none.yaml", ros_yaml("nowhere.pgm", 0))); },
+              ThrowsMessage<MapFormatError>(HasSubstr("nowhere.pgm' not found")));
+}
+
 void expect_ros_error(const TempDir& dir, const std::string& yaml, const std::string& fact) {
   SCOPED_TRACE(yaml);
   const fs::path file = dir.write("case.yaml", yaml);
@@ -488,9 +621,10 @@ TEST(RosMap, RejectsMissingKeys) {
 TEST(RosMap, RejectsBadValuesAndModes) {
   TempDir dir;
   dir.write("tiny.pgm", pgm(4, 2, kPixels));
-  expect_ros_error(dir, ros_yaml("tiny.pgm", 0, "scale"),
-                   "case.yaml:2: mode 'scale' is not supported; only 'trinary' is");
-  expect_ros_error(dir, ros_yaml("tiny.pgm", 0, "raw"), "mode 'raw' is not supported");
+  expect_ros_error(dir,
+                   "image: tiny.pgm\nmode: scale\nresolution: 1\norigin: [0,0,0]\nnegate: 0\n"
+                   "occupied_thresh: 0.5\nfree_thresh: 0.5\n",
+                   "case.yaml:7: 'free_thresh' must be below 'occupied_thresh' in scale mode");
   expect_ros_error(dir, ros_yaml("tiny.pgm", 0, "fancy"), "unknown mode 'fancy'");
   expect_ros_error(dir, ros_yaml("tiny.pgm", 2), "case.yaml:5: 'negate' must be 0 or 1");
   expect_ros_error(dir, "image: tiny.pgm\nresolution: fine\n",

@@ -78,22 +78,53 @@ struct RosMapMetadata {
 };
 struct RosMap {
   RosMapMetadata metadata;
-  /// The map as occupancy values (0 free, 100 occupied, -1 unknown), row 0 = the image's top row.
+  /// The map as occupancy values (-1..100, see read_ros_occupancy), row 0 = the image's top row.
   std::vector<std::int8_t> occupancy;
   Grid grid;  ///< occupancy converted with the given OccupancyOptions
 };
-/// The YAML file plus its binary PGM (P5, maxval ≤ 255), trinary mode: p = (255 − v)/255
-/// (v/255 with negate), occupied when p > occupied_thresh, free when p < free_thresh, else unknown.
-/// With maxval M < 255, p = (M − v)/M. `#` comments in the PGM header are fine; ASCII P2 and
-/// 16-bit images are refused, as are a truncated pixel block and pixels above maxval.
-/// Only trinary mode is supported: `scale` and `raw` are refused with a MapFormatError.
+/// A ROS map's occupancy values, as map_server publishes them, without a grid.
+struct RosOccupancy {
+  RosMapMetadata metadata;
+  std::int32_t width = 0;
+  std::int32_t height = 0;
+  /// width × height values in -1..100, in the image's row order: row 0 = the image's top row.
+  /// (nav_msgs/OccupancyGrid, as map_server publishes it, starts with the image's bottom row.)
+  std::vector<std::int8_t> values;
+};
+/// The YAML file plus its binary PGM (P5, maxval M ≤ 255) as map_server's three modes read it
+/// (nav2_map_server `loadMapFromFile`, the pixel-by-pixel version), with p = (M − v)/M, or v/M
+/// with negate:
+///   - trinary: 100 when p > occupied_thresh, 0 when p < free_thresh, else −1;
+///   - scale: 100 when p > occupied_thresh, 0 when p < free_thresh, else
+///     rint(100 · (p − free_thresh)/(occupied_thresh − free_thresh)), ties to even: 0..100, so a
+///     pixel just under occupied_thresh may give 100 too. A PGM has no alpha channel, so never −1
+///     (map_server's unknown in scale mode is a transparent pixel). The YAML must have
+///     free_thresh < occupied_thresh;
+///   - raw: the pixel itself, scaled to 8 bits (round(255 · v/M), v when M = 255), when it is
+///     ≤ 100, else −1; negate and the thresholds do not apply (as in nav2_map_server; ROS 1's
+///     map_server negates raw pixels and does not make those above 100 unknown).
+/// (ROS 1's map_server and Nav2's first loader scale with 99 · ratio, truncated; Nav2's newer
+/// loader compares floats with ≥ / ≤. map_server's pixels go through ImageMagick, which rounds a
+/// pixel of maxval < 255 to its own depth first: an edge case there may fall the other way.)
+/// `#` comments in the PGM header are fine; ASCII P2 and 16-bit images are refused, as are a
+/// truncated pixel block and pixels above maxval.
+RosOccupancy read_ros_occupancy(const std::filesystem::path& yaml_file);
+/// The same from metadata already parsed: reads metadata.image.
+RosOccupancy read_ros_occupancy(const RosMapMetadata& metadata);
+/// The same from the PGM image's bytes. Errors name metadata.image.
+RosOccupancy parse_ros_occupancy(const RosMapMetadata& metadata, std::string_view pgm);
+
+/// read_ros_occupancy, then the grid of its values under `options` (grid_from_occupancy). The
+/// options apply to every mode alike: on a scale or raw map, where map_server's obstacles are
+/// the cells of value 100, occupied_threshold 100 blocks those and no others.
 RosMap read_ros_map(const std::filesystem::path& yaml_file, const OccupancyOptions& options = {});
 /// Required keys: image, resolution (> 0), origin ([x, y, yaw]), negate (0/1 or a YAML bool),
-/// occupied_thresh and free_thresh (0 ≤ free ≤ occupied ≤ 1); mode defaults to trinary. A relative
-/// image path is resolved against yaml_file's folder; the image itself is not opened here.
+/// occupied_thresh and free_thresh (0 ≤ free ≤ occupied ≤ 1; free < occupied in scale mode);
+/// mode trinary (the default), scale or raw. A relative image path is resolved against
+/// yaml_file's folder; the image itself is not opened here.
 RosMapMetadata parse_ros_map_yaml(std::string_view text, const std::filesystem::path& yaml_file);
-/// The map from its PGM image's bytes, read as `metadata` says (read_ros_map is
-/// parse_ros_map_yaml, then this on the bytes of metadata.image). Errors name metadata.image.
+/// parse_ros_occupancy, then the grid under `options` (read_ros_map is parse_ros_map_yaml, then
+/// this on the bytes of metadata.image). Errors name metadata.image.
 RosMap parse_ros_map(const RosMapMetadata& metadata, std::string_view pgm,
                      const OccupancyOptions& options = {});
 
