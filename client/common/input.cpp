@@ -1,5 +1,7 @@
 #include "common/input.hpp"
 
+#include <algorithm>
+#include <cctype>
 #include <exception>
 #include <stdexcept>
 
@@ -8,8 +10,22 @@
 
 namespace rstar::cli {
 
+core::OccupancyOptions ros_occupancy_options(const core::RosMapMetadata& metadata) {
+  core::OccupancyOptions options;
+  if (metadata.mode != "trinary") options.occupied_threshold = 100;
+  return options;
+}
+
 core::Grid load_grid(const std::filesystem::path& file) {
   try {
+    std::string ext = file.extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    if (ext == ".yaml" || ext == ".yml") {
+      const core::RosOccupancy map = core::read_ros_occupancy(file);
+      return core::grid_from_occupancy(map.values, map.width, map.height,
+                                       ros_occupancy_options(map.metadata));
+    }
     return core::read_grid(file);
   } catch (const std::exception& e) {
     throw InputError("cannot read map '" + file.string() + "': " + e.what());

@@ -10,9 +10,11 @@
 #include <sstream>
 #include <stdexcept>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "common/context.hpp"
+#include "common/input.hpp"
 
 namespace rstar::cli {
 namespace {
@@ -172,7 +174,28 @@ std::optional<core::RosMapMetadata> ros_metadata(const std::string& map_file) {
 
 client::OccupancyGrid ros_grid_for_wire(const core::Grid& grid,
                                         const core::RosMapMetadata& metadata) {
-  client::OccupancyGrid image = client::to_occupancy(grid);
+  client::OccupancyGrid image;
+  if (metadata.mode == "trinary") {
+    image = client::to_occupancy(grid);
+  } else {
+    // A scale or raw map's own values: its levels 1..99 are what --costmap costs.
+    core::RosOccupancy map;
+    try {
+      map = core::read_ros_occupancy(metadata);
+    } catch (const std::exception& e) {
+      throw InputError("cannot read map image '" + metadata.image.string() + "': " + e.what());
+    }
+    if (map.width != grid.width() || map.height != grid.height()) {
+      throw InputError("map image '" + metadata.image.string() + "' is " +
+                       std::to_string(map.width) + "x" + std::to_string(map.height) +
+                       " now, the grid read from it " + std::to_string(grid.width()) + "x" +
+                       std::to_string(grid.height()));
+    }
+    image.width = map.width;
+    image.height = map.height;
+    image.occupied_threshold = ros_occupancy_options(metadata).occupied_threshold;
+    image.data = std::move(map.values);
+  }
   client::OccupancyGrid out = image;
   const auto w = static_cast<std::size_t>(grid.width());
   const auto h = static_cast<std::size_t>(grid.height());

@@ -3,7 +3,7 @@
 // footprint, inflation, costmap, goal tolerance and smoothing, parsed and turned into the client
 // library's RobotOptions; and how a ROS map travels with them.
 //
-// Rows. The tool reads a ROS map_server image with row 0 = the image's top row (core::read_grid),
+// Rows. The tool reads a ROS map_server image with row 0 = the image's top row (load_grid),
 // and its --start / --goal cells and printed paths are in that order. The wire's grid is
 // nav_msgs/OccupancyGrid's: row 0 at the origin, rows along the origin's +y, which map_server
 // gives the image's bottom row. So when robot options are given for a ROS map, the tool sends
@@ -60,8 +60,12 @@ client::RobotOptions make_robot_options(const RobotCliOptions& options);
 /// when the YAML cannot be read.
 std::optional<core::RosMapMetadata> ros_metadata(const std::string& map_file);
 
-/// `grid` (read from a ROS map: row 0 = the image's top row) as the wire's OccupancyGrid: rows
-/// flipped, 0 free / 100 blocked, with the YAML's resolution and origin.
+/// `grid` (read from a ROS map by load_grid: row 0 = the image's top row) as the wire's
+/// OccupancyGrid: rows flipped, with the YAML's resolution and origin. A trinary map is sent as
+/// its grid, 0 free / 100 blocked, under the server's default threshold; a scale or raw map as its
+/// own occupancy values (read again from metadata.image; InputError if they no longer fit `grid`)
+/// with occupied_threshold 100 (ros_occupancy_options): the same cells blocked as in `grid`, and
+/// the levels 1..99 costs under --costmap.
 client::OccupancyGrid ros_grid_for_wire(const core::Grid& grid,
                                         const core::RosMapMetadata& metadata);
 /// A cell between the two row orders (its own inverse).

@@ -2,6 +2,7 @@
 // expected answers, plus the real Moving AI maps when they are present.
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <array>
@@ -11,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -18,6 +20,7 @@
 #include "cli/run_cli.hpp"
 #include "cli_run.hpp"
 #include "common/context.hpp"
+#include "common/input.hpp"
 #include "common/picture.hpp"
 #include "common/planner_options.hpp"
 #include "common/report.hpp"
@@ -752,6 +755,48 @@ TEST(RobotOptions, ARosMapTravelsWithItsRowsFlippedAndItsPlacement) {
   EXPECT_EQ(wire.origin_yaw, 0.5);
   EXPECT_EQ(flip_row({2, 0}, 2), (core::Cell{2, 1}));
   EXPECT_EQ(flip_row(flip_row({1, 1}, 2), 2), (core::Cell{1, 1}));
+}
+
+// A scale-mode map travels with its own levels (hand-worked: 2 × 2 pixels, thresholds 0.65 /
+// 0.196; 0 → 100, 254 → 0, 90 → p 0.647059 → rint(99.35) = 99, 128 → p 0.498039 → 67) under
+// occupied threshold 100, rows flipped; the tool's grid blocks the 100 alone. A trinary map
+// travels as its grid, under the server's default threshold, as before.
+TEST(RobotOptions, AScaleRosMapTravelsWithItsLevelsAndThreshold100) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("rstar-cli-levels-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  {
+    std::ofstream pgm(dir / "lv.pgm", std::ios::binary);
+    pgm << "P5\n2 2\n255\n" << '\x00' << '\xfe' << '\x5a' << '\x80';
+  }
+  for (const std::string mode : {"scale", "trinary"}) {
+    SCOPED_TRACE(mode);
+    const fs::path yaml = dir / (mode + ".yaml");
+    std::ofstream(yaml) << "image: lv.pgm\nmode: " << mode
+                        << "\nresolution: 0.5\norigin: [0, 0, 0]\nnegate: 0\n"
+                           "occupied_thresh: 0.65\nfree_thresh: 0.196\n";
+    const core::Grid grid = load_grid(yaml);
+    const std::optional<core::RosMapMetadata> m = ros_metadata(yaml.string());
+    ASSERT_TRUE(m);
+    const client::OccupancyGrid wire = ros_grid_for_wire(grid, *m);
+    if (mode == "scale") {
+      // Image rows (100, 0) and (99, 67); OccupancyGrid row 0 is the image's bottom row.
+      EXPECT_EQ(wire.data, (std::vector<std::int8_t>{99, 67, 100, 0}));
+      EXPECT_EQ(wire.occupied_threshold, 100);
+      EXPECT_EQ(grid.blocked_count(), 1U);
+    } else {
+      // Trinary: 100, 0, -1, -1; unknown is blocked in the grid, so it travels as 100.
+      EXPECT_EQ(wire.data, (std::vector<std::int8_t>{100, 100, 100, 0}));
+      EXPECT_EQ(wire.occupied_threshold, 0);
+      EXPECT_EQ(grid.blocked_count(), 3U);
+    }
+    EXPECT_TRUE(grid.is_blocked({0, 0}));
+    EXPECT_TRUE(grid.is_free({1, 0}));
+  }
+  // The image read again must still fit the grid it was read into.
+  const std::optional<core::RosMapMetadata> m = ros_metadata((dir / "scale.yaml").string());
+  EXPECT_THROW((void)ros_grid_for_wire(core::Grid(3, 2), *m), InputError);
+  fs::remove_all(dir);
 }
 
 }  // namespace

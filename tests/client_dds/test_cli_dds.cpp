@@ -360,5 +360,76 @@ TEST_F(CliDds, PlanTakesRobotOptionsOnARosMapAndPrintsThePoses) {
   EXPECT_NE(r.err.find("ROS map_server"), std::string::npos) << r.err;
 }
 
+// --costmap on a scale-mode and on a raw-mode ROS map: the map's own levels travel, and 1..99 are
+// costs. 21 × 9 pixels of free (level 0) with a band of columns 8..12 at level 99 on image rows
+// 1..7, level 100 (obstacle) below it on row 8, free above it on row 0. From (1,4) to (19,4) the
+// straight row costs 18 steps of 10 without costs, but 5 band cells at nearly triple a step with
+// them; the way round through row 0 costs 4 diagonals + 3 steps, 4 steps, 4 diagonals + 3 steps =
+// 212 (10/14), and row 8 is blocked. So without --costmap (and with --local) the path is the
+// straight row through the band, and with it the path crosses the band's columns on row 0 only.
+TEST_F(CliDds, CostmapPlansOnTheLevelsOfAScaleOrRawRosMap) {
+  constexpr std::uint32_t kCostmapDomain = 209;  // of 200..215; 221 is the load tests'
+  const std::string partition = unique_partition();
+  const auto server = start_server(server_options(kCostmapDomain, partition));
+  // Scale mode, thresholds 0.65 / 0.196, p = (255 − v)/255: 254 → p 0.004 free (0); 90 → p
+  // 0.647059, rint(100 · (p − 0.196)/0.454) = 99; 0 → p 1 occupied (100). Raw: the pixel itself.
+  struct Mode {
+    std::string name;
+    std::uint8_t free, band, obstacle;
+  };
+  for (const Mode& mode : {Mode{"scale", 254, 90, 0}, Mode{"raw", 0, 99, 100}}) {
+    SCOPED_TRACE(mode.name);
+    const std::string stem = "band_" + mode.name;
+    {
+      std::ofstream yaml(dir_ / (stem + ".yaml"));
+      yaml << "image: " << stem << ".pgm\nmode: " << mode.name
+           << "\nresolution: 0.5\norigin: [0.0, 0.0, 0.0]\nnegate: 0\n"
+              "occupied_thresh: 0.65\nfree_thresh: 0.196\n";
+      std::string pixels(21 * 9, static_cast<char>(mode.free));
+      for (int x = 8; x <= 12; ++x) {
+        for (int y = 1; y <= 7; ++y)
+          pixels[static_cast<std::size_t>(y * 21 + x)] = static_cast<char>(mode.band);
+        pixels[static_cast<std::size_t>(8 * 21 + x)] = static_cast<char>(mode.obstacle);
+      }
+      std::ofstream pgm(dir_ / (stem + ".pgm"), std::ios::binary);
+      pgm << "P5\n21 9\n255\n" << pixels;
+    }
+    const std::vector<std::string> base = {"plan",    "--map", (dir_ / (stem + ".yaml")).string(),
+                                           "--start", "1,4",   "--goal",
+                                           "19,4",    "-a",    "astar",
+                                           "-f",      "json"};
+    const auto in_band = [](const json& c) {
+      return c[0].get<int>() >= 8 && c[0].get<int>() <= 12 && c[1].get<int>() >= 1;
+    };
+
+    CliRun r = run(with(base, service(kCostmapDomain, partition)));
+    ASSERT_EQ(r.code, kExitOk) << r.err << r.out;
+    const json without = json::parse(r.out);
+    EXPECT_TRUE(without["valid"].get<bool>());
+    ASSERT_EQ(without["path"].size(), 19U) << r.out;
+    for (const json& c : without["path"])
+      EXPECT_EQ(c[1].get<int>(), 4) << r.out;  // the straight row, through the band
+    r = run(with(base, {"--local"}));
+    ASSERT_EQ(r.code, kExitOk) << r.err;
+    EXPECT_EQ(json::parse(r.out)["path"], without["path"]) << r.out;
+
+    r = run(with(with(base, service(kCostmapDomain, partition)), {"--costmap"}));
+    ASSERT_EQ(r.code, kExitOk) << r.err << r.out;
+    const json with_costs = json::parse(r.out);
+    EXPECT_TRUE(with_costs["valid"].get<bool>()) << r.out;  // checked against the tool's grid
+    const json& path = with_costs["path"];
+    ASSERT_FALSE(path.empty());
+    EXPECT_EQ(path.front(), json::array({1, 4}));
+    EXPECT_EQ(path.back(), json::array({19, 4}));
+    int band_columns_on_row_0 = 0;
+    for (const json& c : path) {
+      EXPECT_FALSE(in_band(c)) << c << " in " << r.out;
+      if (c[0].get<int>() >= 8 && c[0].get<int>() <= 12) ++band_columns_on_row_0;
+    }
+    EXPECT_EQ(band_columns_on_row_0, 5) << r.out;
+    EXPECT_NEAR(with_costs["length"].get<double>(), 8 * std::sqrt(2.0) + 10, 1e-9) << r.out;
+  }
+}
+
 }  // namespace
 }  // namespace rstar::cli
