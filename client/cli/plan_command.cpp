@@ -28,6 +28,33 @@ std::string check_cell_text(const std::string& text) {
   }
 }
 
+/// The reply to one request, logged.
+client::Result ask(client::Client& service, client::Request request, const PlanCommand& command,
+                   Context& context) {
+  client::Result reply =
+      service.plan(std::move(request), reply_wait(command.connection, command.planner));
+  context.log.debug(
+      "plan over DDS: {} from '{}', latency {} us, transit {} us, queue wait {} us, smoothing {} "
+      "us",
+      client::to_string(reply.status), reply.server_id, reply.latency.count(),
+      reply.transit.count(), reply.queue_wait.count(), reply.smoothing.count());
+  return reply;
+}
+
+/// The reply's plan into `result`; when the service did not plan, says why on err and returns the
+/// exit code.
+std::optional<int> take_plan(client::Result&& reply, Context& context, core::PlanResult& result) {
+  const client::Status status = reply.status;
+  const std::string failure = failure_text(reply);
+  std::optional<core::PlanResult> planned = to_plan_result(std::move(reply));
+  if (!planned) {
+    context.err << "error: " << failure << '\n';
+    return exit_code_for(status);
+  }
+  result = std::move(*planned);
+  return std::nullopt;
+}
+
 }  // namespace
 
 CLI::App* add_plan_command(CLI::App& app, PlanCommand& command) {
@@ -113,10 +140,14 @@ int run_plan(const PlanCommand& command, Context& context) {
   query.record_states = local && !command.png.empty();  // the service does not send the states
   core::PlanResult result;
   RobotSummary summary;
-  if (robot) {
+  if (local) {
+    core::Engine engine;
+    result = engine.plan(grid, query, make_budget(command.planner));
+  } else {
     const std::unique_ptr<client::Client> service = connect(command.connection, context.err);
     if (!service) return kExitUnavailable;
-    // A ROS map travels in OccupancyGrid row order with its placement (robot_options.hpp).
+    // With robot options a ROS map travels in OccupancyGrid row order with its placement
+    // (robot_options.hpp); `ros` is set only then.
     client::Request request =
         ros ? make_request(query, ros_grid_for_wire(grid, *ros), command.planner)
             : make_request(query, grid, command.planner);
@@ -125,58 +156,32 @@ int run_plan(const PlanCommand& command, Context& context) {
       request.query.goal = flip_row(query.goal, grid.height());
     }
     request.robot = robot_options;
-    client::Result reply =
-        service->plan(std::move(request), reply_wait(command.connection, command.planner));
-    context.log.debug("plan over DDS: {} from '{}', latency {} us, smoothing {} us",
-                      client::to_string(reply.status), reply.server_id, reply.latency.count(),
-                      reply.smoothing.count());
-    summary.start_used = ros ? flip_row(reply.start_used, grid.height()) : reply.start_used;
-    summary.goal_used = ros ? flip_row(reply.goal_used, grid.height()) : reply.goal_used;
-    summary.planned_length = reply.planned_length;
-    summary.smoothing_us = reply.smoothing.count();
-    summary.note = reply.note;
-    summary.smoothed = robot_options.smooth;
-    summary.poses = std::move(reply.poses);
-    const client::Status status = reply.status;
-    const std::string failure = failure_text(reply);
-    std::optional<core::PlanResult> planned = to_plan_result(std::move(reply));
-    if (!planned) {
-      context.err << "error: " << failure << '\n';
-      return exit_code_for(status);
+    client::Result reply = ask(*service, std::move(request), command, context);
+    if (robot) {
+      summary.start_used = ros ? flip_row(reply.start_used, grid.height()) : reply.start_used;
+      summary.goal_used = ros ? flip_row(reply.goal_used, grid.height()) : reply.goal_used;
+      summary.planned_length = reply.planned_length;
+      summary.smoothing_us = reply.smoothing.count();
+      summary.note = reply.note;
+      summary.smoothed = robot_options.smooth;
+      summary.poses = std::move(reply.poses);
     }
-    result = std::move(*planned);
-    if (ros) {
-      for (core::Cell& c : result.path)
-        c = flip_row(c, grid.height());
+    if (const std::optional<int> code = take_plan(std::move(reply), context, result)) return *code;
+    if (robot) {
+      if (ros) {
+        for (core::Cell& c : result.path)
+          c = flip_row(c, grid.height());
+      }
+      // What the path is checked against and printed with: the cells the server planned between.
+      // (The path starts at the requested start: a start led out of the footprint band keeps its
+      // exit in front of the plan.)
+      start = result.path.empty() ? summary.start_used : result.path.front();
+      goal = summary.goal_used;
+      if (command.robot.poses()) {
+        query.start = start;
+        query.goal = goal;
+      }
     }
-    // What the path is checked against and printed with: the cells the server planned between.
-    // (The path starts at the requested start: a start led out of the footprint band keeps its
-    // exit in front of the plan.)
-    start = result.path.empty() ? summary.start_used : result.path.front();
-    goal = summary.goal_used;
-    if (command.robot.poses()) {
-      query.start = start;
-      query.goal = goal;
-    }
-  } else if (local) {
-    core::Engine engine;
-    result = engine.plan(grid, query, make_budget(command.planner));
-  } else {
-    const std::unique_ptr<client::Client> service = connect(command.connection, context.err);
-    if (!service) return kExitUnavailable;
-    client::Result reply = service->plan(make_request(query, grid, command.planner),
-                                         reply_wait(command.connection, command.planner));
-    context.log.debug("plan over DDS: {} from '{}', latency {} us, transit {} us, queue wait {} us",
-                      client::to_string(reply.status), reply.server_id, reply.latency.count(),
-                      reply.transit.count(), reply.queue_wait.count());
-    const client::Status status = reply.status;
-    const std::string failure = failure_text(reply);
-    std::optional<core::PlanResult> planned = to_plan_result(std::move(reply));
-    if (!planned) {
-      context.err << "error: " << failure << '\n';
-      return exit_code_for(status);
-    }
-    result = std::move(*planned);
   }
   const std::string path_problem =
       result.status == core::Status::ok
