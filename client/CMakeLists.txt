@@ -76,6 +76,7 @@ target_link_libraries(rstar_experiment
 add_library(rstar_cli STATIC
   cli/run_cli.cpp
   cli/plan_command.cpp
+  cli/plan_picture.cpp
   cli/scen_command.cpp
   cli/generate_command.cpp
   cli/status_command.cpp

@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "cli/commands.hpp"
+#include "cli/plan_picture.hpp"
 #include "cli/run_cli.hpp"
 #include "common/input.hpp"
 #include "common/picture.hpp"
@@ -76,8 +77,11 @@ CLI::App* add_plan_command(CLI::App& app, PlanCommand& command) {
       ->check(CLI::IsMember({"text", "json"}))
       ->capture_default_str();
   plan->add_option("--png", command.png,
-                   "Also draw the grid, the path, start (green), goal (red) and R*'s states "
-                   "(orange) to this PNG file");
+                   "Also draw the grid, the path (blue), start (green), goal (red) and R*'s "
+                   "states (orange) to this PNG file; with robot options also the footprint band "
+                   "(purple), the inflation cost (shaded towards it), the path before --smooth "
+                   "(teal, planned again without it) and rings on the cells asked for where the "
+                   "server planned between others");
   plan->footer(
       "Examples:\n"
       "  rstar-client plan --local --map ../shared/maps/movingai/street/Berlin_0_512.map \\\n"
@@ -140,6 +144,7 @@ int run_plan(const PlanCommand& command, Context& context) {
   query.record_states = local && !command.png.empty();  // the service does not send the states
   core::PlanResult result;
   RobotSummary summary;
+  std::optional<RobotLayers> layers;  // what a robot's picture adds
   if (local) {
     core::Engine engine;
     result = engine.plan(grid, query, make_budget(command.planner));
@@ -156,6 +161,9 @@ int run_plan(const PlanCommand& command, Context& context) {
       request.query.goal = flip_row(query.goal, grid.height());
     }
     request.robot = robot_options;
+    // Kept for the picture of a robot's plan, which asks again without smoothing.
+    const std::optional<client::Request> sent =
+        robot && !command.png.empty() ? std::optional(request) : std::nullopt;
     client::Result reply = ask(*service, std::move(request), command, context);
     if (robot) {
       summary.start_used = ros ? flip_row(reply.start_used, grid.height()) : reply.start_used;
@@ -167,6 +175,25 @@ int run_plan(const PlanCommand& command, Context& context) {
       summary.poses = std::move(reply.poses);
     }
     if (const std::optional<int> code = take_plan(std::move(reply), context, result)) return *code;
+    if (sent) {
+      std::vector<core::Cell> unsmoothed;
+      if (robot_options.smooth && result.status == core::Status::ok) {
+        client::Request again = *sent;
+        again.robot.smooth = false;
+        client::Result plain = ask(*service, std::move(again), command, context);
+        if (plain.status == client::Status::ok) {
+          unsmoothed = std::move(plain.path);
+        } else {
+          context.log.warn("--png: planning again without --smooth: {}", failure_text(plain));
+        }
+      }
+      RobotPicture picture = robot_picture(*sent, result.path, unsmoothed, ros.has_value());
+      if (!picture.raw_path_problem.empty()) {
+        context.log.warn("--png: the plan before smoothing is not drawn: {}",
+                         picture.raw_path_problem);
+      }
+      layers = std::move(picture.layers);
+    }
     if (robot) {
       if (ros) {
         for (core::Cell& c : result.path)
@@ -198,7 +225,11 @@ int run_plan(const PlanCommand& command, Context& context) {
 
   if (!command.png.empty()) {
     try {
-      draw_plan(grid, start, goal, result).write_png(command.png);
+      // A robot's start is marked where the server planned from (the path may begin with the
+      // start's way out of the footprint band, from the cell asked for: layers' ring).
+      const core::Cell start_drawn = layers ? summary.start_used : start;
+      draw_plan(grid, start_drawn, goal, result, layers ? &*layers : nullptr)
+          .write_png(command.png);
     } catch (const std::exception& e) {
       throw InputError(e.what());
     }

@@ -6,24 +6,54 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 
 namespace rstar::cli {
 namespace {
 
-constexpr Rgb kFreeColour{255, 255, 255};
-constexpr Rgb kBlockedColour{45, 45, 50};
 constexpr Rgb kGridLineColour{215, 215, 220};
 constexpr Rgb kStateColour{255, 140, 0};
-constexpr Rgb kPathColour{20, 90, 235};
-constexpr Rgb kStartColour{0, 175, 60};
-constexpr Rgb kGoalColour{220, 20, 30};
 constexpr Rgb kOutlineColour{0, 0, 0};
 constexpr Rgb kMarginColour{200, 200, 205};
 constexpr double kOutlineWidth = 1.5;
 /// From this many pixels per cell on, cells get a thin border so they can be counted.
 constexpr std::int32_t kGridLineScale = 8;
+/// A ring marking a cell asked for: this wide inside its outline.
+constexpr double kRingWidth = 3.0;
+
+std::uint8_t towards(std::uint8_t from, std::uint8_t to, double t) {
+  return static_cast<std::uint8_t>(std::lround(from + (to - from) * t));
+}
+
+/// The colour of a cell that is not blocked in the grid.
+Rgb open_cell_colour(core::Cell c, const RobotLayers* robot) {
+  if (robot == nullptr) return kFreeColour;
+  if (robot->inflated && robot->inflated->is_blocked(c)) return kBandColour;
+  if (!robot->costs.empty()) return cost_shade(robot->costs.at(c));
+  return kFreeColour;
+}
 
 }  // namespace
+
+Rgb cost_shade(std::uint8_t cost) {
+  const double t = kCostShadeMax * static_cast<double>(cost) / core::CellCosts::kMaxCost;
+  return {towards(kFreeColour.r, kBandColour.r, t), towards(kFreeColour.g, kBandColour.g, t),
+          towards(kFreeColour.b, kBandColour.b, t)};
+}
+
+RobotLayers footprint_layers(const core::Grid& grid, double radius_cells, double inflation_cells,
+                             double scaling_per_cell) {
+  RobotLayers out;
+  const bool band = radius_cells > 0;
+  const bool costs = inflation_cells > radius_cells && scaling_per_cell > 0;
+  if (!band && !costs) return out;
+  const core::DistanceField field = core::distance_field(grid);
+  if (band) out.inflated = core::inflate(field, radius_cells);
+  if (costs) {
+    out.costs = core::inflation_costs(field, radius_cells, inflation_cells, scaling_per_cell);
+  }
+  return out;
+}
 
 Canvas::Canvas(std::int32_t width, std::int32_t height, Rgb background)
     : width_(width), height_(height) {
@@ -78,6 +108,21 @@ void Canvas::stroke(double x0, double y0, double x1, double y1, double radius, R
   }
 }
 
+void Canvas::fill_ring(double cx, double cy, double inner, double outer, Rgb colour) {
+  const auto lo_x = static_cast<std::int32_t>(std::floor(cx - outer));
+  const auto hi_x = static_cast<std::int32_t>(std::ceil(cx + outer));
+  const auto lo_y = static_cast<std::int32_t>(std::floor(cy - outer));
+  const auto hi_y = static_cast<std::int32_t>(std::ceil(cy + outer));
+  for (std::int32_t y = std::max(lo_y, 0); y <= std::min(hi_y, height_ - 1); ++y) {
+    for (std::int32_t x = std::max(lo_x, 0); x <= std::min(hi_x, width_ - 1); ++x) {
+      const double dx = x + 0.5 - cx;
+      const double dy = y + 0.5 - cy;
+      const double d2 = dx * dx + dy * dy;
+      if (d2 > inner * inner && d2 <= outer * outer) fill_rect(x, y, x + 1, y + 1, colour);
+    }
+  }
+}
+
 void Canvas::write_png(const std::filesystem::path& file) const {
   const std::string name = file.string();
   if (stbi_write_png(name.c_str(), width_, height_, 3, pixels_.data(), width_ * 3) == 0) {
@@ -95,7 +140,7 @@ PictureLayout picture_layout(const core::Grid& grid) {
 }
 
 Canvas draw_plan(const core::Grid& grid, core::Cell start, core::Cell goal,
-                 const core::PlanResult& result) {
+                 const core::PlanResult& result, const RobotLayers* robot) {
   const PictureLayout layout = picture_layout(grid);
   const std::int32_t s = layout.scale;
   const std::int32_t o = layout.margin;
@@ -109,9 +154,9 @@ Canvas draw_plan(const core::Grid& grid, core::Cell start, core::Cell goal,
         canvas.fill_rect(px, py, px + s, py + s, kBlockedColour);
       } else if (grid_lines) {
         canvas.fill_rect(px, py, px + s, py + s, kGridLineColour);
-        canvas.fill_rect(px + 1, py + 1, px + s, py + s, kFreeColour);
+        canvas.fill_rect(px + 1, py + 1, px + s, py + s, open_cell_colour({x, y}, robot));
       } else {
-        canvas.fill_rect(px, py, px + s, py + s, kFreeColour);
+        canvas.fill_rect(px, py, px + s, py + s, open_cell_colour({x, y}, robot));
       }
     }
   }
@@ -129,10 +174,24 @@ Canvas draw_plan(const core::Grid& grid, core::Cell start, core::Cell goal,
     const auto [x, y] = centre(c);
     canvas.fill_disk(x, y, state_radius, kStateColour);
   }
-  for (std::size_t i = 0; i + 1 < result.path.size(); ++i) {
-    const auto [x0, y0] = centre(result.path[i]);
-    const auto [x1, y1] = centre(result.path[i + 1]);
-    canvas.stroke(x0, y0, x1, y1, path_radius, kPathColour);
+  const auto draw_path = [&](const std::vector<core::Cell>& path, double radius, Rgb colour) {
+    for (std::size_t i = 0; i + 1 < path.size(); ++i) {
+      const auto [x0, y0] = centre(path[i]);
+      const auto [x1, y1] = centre(path[i + 1]);
+      canvas.stroke(x0, y0, x1, y1, radius, colour);
+    }
+  };
+  if (robot != nullptr) draw_path(robot->raw_path, path_radius * 1.8, kRawPathColour);
+  draw_path(result.path, path_radius, kPathColour);
+  if (robot != nullptr) {
+    for (const auto& [asked, drawn, colour] : {std::tuple{robot->start_asked, start, kStartColour},
+                                               std::tuple{robot->goal_asked, goal, kGoalColour}}) {
+      if (!asked || *asked == drawn) continue;
+      const auto [x, y] = centre(*asked);
+      canvas.fill_ring(x, y, marker_radius - kRingWidth - kOutlineWidth,
+                       marker_radius + kOutlineWidth, kOutlineColour);
+      canvas.fill_ring(x, y, marker_radius - kRingWidth, marker_radius, colour);
+    }
   }
   for (const auto& [cell, colour] :
        {std::pair{start, kStartColour}, std::pair{goal, kGoalColour}}) {

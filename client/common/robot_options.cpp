@@ -5,6 +5,8 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -152,6 +154,26 @@ client::RobotOptions make_robot_options(const RobotCliOptions& options) {
   r.goal_tolerance = options.tolerance;
   r.smooth = options.smooth;
   return r;
+}
+
+double resolution_on_server(float resolution) {
+  if (!std::isfinite(resolution)) return static_cast<double>(resolution);
+  for (int digits = 1; digits <= 9; ++digits) {  // 9 significant digits round-trip any float
+    char text[32];
+    std::snprintf(text, sizeof text, "%.*g", digits, static_cast<double>(resolution));
+    const double value = std::strtod(text, nullptr);
+    if (static_cast<float>(value) == resolution) return value;
+  }
+  return static_cast<double>(resolution);
+}
+
+FootprintCells footprint_cells(const client::RobotOptions& robot, double resolution) {
+  FootprintCells out;
+  if (!(resolution > 0)) return out;
+  out.radius = robot.robot_radius / resolution;
+  out.inflation = robot.inflation_radius / resolution;
+  out.scaling = robot.cost_scaling_factor * resolution;
+  return out;
 }
 
 std::optional<core::RosMapMetadata> ros_metadata(const std::string& map_file) {

@@ -56,6 +56,24 @@ core::Pose2D parse_pose(const std::string& text);
 /// unparsable one or an unparsable --inflation.
 client::RobotOptions make_robot_options(const RobotCliOptions& options);
 
+/// The resolution a server plans with for a grid whose resolution went out as `resolution` (the
+/// wire carries a float): the shortest decimal of up to 9 digits that reads back as the same
+/// float, as idl/src/convert.cpp reads it (0.05f is 0.05 again, not 0.0500000007). The picture
+/// needs the very value: a cell exactly at the inflation radius (5 cells of 0.1 m from 0.5 m) has
+/// a cost with 0.1 and none with 0.100000001.
+double resolution_on_server(float resolution);
+
+/// The robot's footprint in cells, converted from a request's metres as the server converts them
+/// (server/src/footprint.cpp): radius and inflation radius over the resolution, the cost scaling
+/// factor (per metre) times it. `resolution` is the server's (resolution_on_server); all zero for
+/// a resolution ≤ 0.
+struct FootprintCells {
+  double radius = 0;
+  double inflation = 0;
+  double scaling = 0;  ///< per cell
+};
+FootprintCells footprint_cells(const client::RobotOptions& robot, double resolution);
+
 /// The ROS map_server metadata of a .yaml / .yml map, nullopt for another map. Throws InputError
 /// when the YAML cannot be read.
 std::optional<core::RosMapMetadata> ros_metadata(const std::string& map_file);

@@ -1,10 +1,12 @@
 # rstar::client and rstar-client's DDS path against an in-process rstar::server, on real Cyclone DDS
 # over loopback (CYCLONEDDS_URI is set by rstar_add_test); each test uses its own domain id
-# (test_client 60..74, test_cli_dds 200..207, the consumer 219) and a partition unique to its process.
+# (test_client 60..74, test_cli_dds 84, 200..208 and 216, the consumer 219) and a partition unique
+# to its process.
 rstar_add_test(client_dds_test test_client.cpp ../wire/tsan_suppressions.cpp
   LIBS rstar::client rstar::server Threads::Threads)
 rstar_add_test(client_cli_dds_test test_cli_dds.cpp ../wire/tsan_suppressions.cpp
-  LIBS rstar_cli rstar::client rstar::server nlohmann_json::nlohmann_json Threads::Threads)
+  LIBS rstar_cli rstar::client rstar::server nlohmann_json::nlohmann_json Threads::Threads
+    PkgConfig::STB)
 
 # The installed package: cmake --install into a scratch prefix, then a project outside rstar
 # configures, builds and runs against it (tests/consumer).

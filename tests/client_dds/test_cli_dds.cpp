@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 #include <stdlib.h>
 
+#include <algorithm>
+#include <climits>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -16,6 +18,8 @@
 #include "cli/run_cli.hpp"
 #include "cli_run.hpp"
 #include "client_dds_util.hpp"
+#include "common/picture.hpp"
+#include "png_pixels.hpp"
 #include "rstar/core/map_io.hpp"
 #include "rstar/core/testbed.hpp"
 
@@ -356,6 +360,121 @@ TEST_F(CliDds, PlanTakesRobotOptionsOnARosMapAndPrintsThePoses) {
                service(kRobotDomain, partition)));
   EXPECT_EQ(r.code, kExitUsage) << r.err;
   EXPECT_NE(r.err.find("ROS map_server"), std::string::npos) << r.err;
+}
+
+// plan --png with a robot on a ROS map: the picture's path is the server's smoothed path, the
+// plan before smoothing (asked for again by the tool) is under it in its own colour where they
+// differ, and is the server's own unsmoothed plan (a second run without --smooth, read here from
+// its JSON); the band is where a brute-force distance check puts it, in the image's rows; the
+// start asked for inside the band is ringed, the start the server planned from filled.
+TEST_F(CliDds, PngOfASmoothedRobotPlanDrawsTheServersPathOverThePlanBeforeIt) {
+  constexpr std::uint32_t kPngDomain = 216;
+  const std::string partition = unique_partition();
+  const auto server = start_server(server_options(kPngDomain, partition));
+  // 30 × 20 pixels of 0.1 m; a wall in columns 12..17, image rows 4..15.
+  constexpr int kW = 30;
+  constexpr int kH = 20;
+  std::string pixels(kW * kH, static_cast<char>(254));
+  for (int y = 4; y <= 15; ++y)
+    for (int x = 12; x <= 17; ++x)
+      pixels[static_cast<std::size_t>(y * kW + x)] = 0;
+  {
+    std::ofstream yaml(dir_ / "wall.yaml");
+    yaml << "image: wall.pgm\nresolution: 0.1\norigin: [0.0, 0.0, 0.0]\nnegate: 0\n"
+            "occupied_thresh: 0.65\nfree_thresh: 0.196\n";
+    std::ofstream pgm(dir_ / "wall.pgm", std::ios::binary);
+    pgm << "P5\n" << kW << ' ' << kH << "\n255\n" << pixels;
+  }
+  const auto blocked = [&](int x, int y) {
+    return pixels[static_cast<std::size_t>(y * kW + x)] == 0;
+  };
+  // Radius 0.25 m = 2.5 cells (squared distances 5 and below in the band, 8 and above not); the
+  // start (10, 8) is 2 cells from the wall, inside the band.
+  const std::vector<std::string> base =
+      with({"plan", "--map", (dir_ / "wall.yaml").string(), "-a", "astar", "-f", "json", "--start",
+            "10,8", "--goal", "27,8", "--radius", "0.25", "--inflation", "0.5,5"},
+           service(kPngDomain, partition));
+  const std::string png = (dir_ / "wall.png").string();
+  const CliRun smoothed = run(with(base, {"--smooth", "--png", png}));
+  ASSERT_EQ(smoothed.code, kExitOk) << smoothed.err << smoothed.out;
+  EXPECT_EQ(smoothed.err.find("not drawn"), std::string::npos) << smoothed.err;
+  const CliRun raw = run(base);
+  ASSERT_EQ(raw.code, kExitOk) << raw.err << raw.out;
+
+  using Cell = std::pair<int, int>;
+  const auto cells = [](const json& path) {
+    std::vector<Cell> out;
+    for (const json& c : path)
+      out.emplace_back(c[0].get<int>(), c[1].get<int>());
+    return out;
+  };
+  const json answer = json::parse(smoothed.out);
+  const std::vector<Cell> smooth_path = cells(answer["path"]);
+  const std::vector<Cell> raw_path = cells(json::parse(raw.out)["path"]);
+  const Cell asked{10, 8};
+  const Cell used{answer["robot"]["start_used"][0].get<int>(),
+                  answer["robot"]["start_used"][1].get<int>()};
+  const Cell goal{27, 8};
+  ASSERT_NE(used, asked);  // led out of the band
+  ASSERT_FALSE(smooth_path.empty());
+  ASSERT_NE(smooth_path, raw_path);
+
+  const test::PngPixels picture(png);
+  constexpr int kScale = (500 + kW - 1) / kW;  // picture.hpp: at least 500 pixels wide
+  const int margin = (picture.width() - kW * kScale) / 2;
+  ASSERT_EQ(picture.width(), kW * kScale + 2 * margin);
+  const auto at_centre = [&](Cell c) {
+    return picture.at(margin + c.first * kScale + kScale / 2,
+                      margin + c.second * kScale + kScale / 2);
+  };
+  const auto colour = [](Rgb c) { return test::Pixel{c.r, c.g, c.b}; };
+  const auto on = [](const std::vector<Cell>& path, Cell c) {
+    return std::find(path.begin(), path.end(), c) != path.end();
+  };
+  std::size_t raw_only = 0;
+  std::size_t band = 0;
+  for (int y = 0; y < kH; ++y) {
+    for (int x = 0; x < kW; ++x) {
+      const Cell c{x, y};
+      if (c == asked || c == used || c == goal) continue;  // markers
+      SCOPED_TRACE("cell " + std::to_string(x) + "," + std::to_string(y));
+      const test::Pixel p = at_centre(c);
+      if (on(smooth_path, c)) {
+        EXPECT_EQ(p, colour(kPathColour));
+        continue;
+      }
+      if (on(raw_path, c)) {
+        EXPECT_EQ(p, colour(kRawPathColour));
+        ++raw_only;
+        continue;
+      }
+      int nearest = INT32_MAX;  // squared, cells
+      for (int by = 0; by < kH; ++by)
+        for (int bx = 0; bx < kW; ++bx)
+          if (blocked(bx, by))
+            nearest = std::min(nearest, (bx - x) * (bx - x) + (by - y) * (by - y));
+      if (nearest == 0) {
+        EXPECT_EQ(p, colour(kBlockedColour));
+      } else if (nearest * 4 <= 25) {  // ≤ 2.5²
+        EXPECT_EQ(p, colour(kBandColour));
+        ++band;
+      } else {
+        EXPECT_NE(p, colour(kBandColour));
+        EXPECT_NE(p, colour(kBlockedColour));
+      }
+    }
+  }
+  EXPECT_GT(raw_only, 0u);
+  EXPECT_GT(band, 0u);
+  // The start asked for: a ring of the start's colour on the side away from the start used.
+  const double marker = std::max(5.0, kScale * 0.45);
+  const int side = used.first < asked.first ? 1 : -1;
+  const double cx = margin + (asked.first + 0.5) * kScale;
+  const double cy = margin + (asked.second + 0.5) * kScale;
+  EXPECT_EQ(
+      picture.at(static_cast<int>(std::floor(cx + side * (marker - 1.5))), static_cast<int>(cy)),
+      colour(kStartColour));
+  EXPECT_EQ(at_centre(used), colour(kStartColour));
 }
 
 }  // namespace
