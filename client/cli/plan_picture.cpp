@@ -88,8 +88,8 @@ RobotPicture robot_picture(const client::Request& sent, std::span<const core::Ce
         layers.raw_path.assign(unsmoothed_path.begin(), unsmoothed_path.end());
       } else {
         out.raw_path_problem =
-            "the plan without smoothing does not smooth to the reply's path (planned by another "
-            "server, or on another version of the map?)";
+            "the plan without smoothing does not smooth to the reply's path (did another server, "
+            "or one of another version, plan it?)";
       }
     }
   }

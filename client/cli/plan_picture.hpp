@@ -30,8 +30,8 @@ struct RobotPicture {
 ///   (server/src/robot.cpp: core::smooth_path on the inflated grid, the query's diagonal rule, the
 ///   inflation cost layer unpadded, the other options at their defaults). It becomes
 ///   layers.raw_path only when the result is `reply_path` cell for cell: then it is the plan the
-///   server smoothed. Otherwise raw_path_problem says so (a second plan that differs: another
-///   server, a held map's new version), and only the smoothed path is drawn.
+///   server smoothed. Otherwise raw_path_problem says so (the second request planned otherwise:
+///   by a server of another version, say), and only the smoothed path is drawn.
 /// - start_asked / goal_asked: the request's cells, or the cells of its poses in the grid's frame
 ///   (none for a pose outside the grid).
 /// image_rows: flip every row into the image's order (a ROS map, robot_options.hpp).
