@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "cli/commands.hpp"
+#include "cli/plan_picture.hpp"
 #include "cli/run_cli.hpp"
 #include "common/input.hpp"
 #include "common/picture.hpp"
@@ -26,6 +27,33 @@ std::string check_cell_text(const std::string& text) {
   } catch (const std::invalid_argument& e) {
     return e.what();
   }
+}
+
+/// The reply to one request, logged.
+client::Result ask(client::Client& service, client::Request request, const PlanCommand& command,
+                   Context& context) {
+  client::Result reply =
+      service.plan(std::move(request), reply_wait(command.connection, command.planner));
+  context.log.debug(
+      "plan over DDS: {} from '{}', latency {} us, transit {} us, queue wait {} us, smoothing {} "
+      "us",
+      client::to_string(reply.status), reply.server_id, reply.latency.count(),
+      reply.transit.count(), reply.queue_wait.count(), reply.smoothing.count());
+  return reply;
+}
+
+/// The reply's plan into `result`; when the service did not plan, says why on err and returns the
+/// exit code.
+std::optional<int> take_plan(client::Result&& reply, Context& context, core::PlanResult& result) {
+  const client::Status status = reply.status;
+  const std::string failure = failure_text(reply);
+  std::optional<core::PlanResult> planned = to_plan_result(std::move(reply));
+  if (!planned) {
+    context.err << "error: " << failure << '\n';
+    return exit_code_for(status);
+  }
+  result = std::move(*planned);
+  return std::nullopt;
 }
 
 }  // namespace
@@ -49,8 +77,11 @@ CLI::App* add_plan_command(CLI::App& app, PlanCommand& command) {
       ->check(CLI::IsMember({"text", "json"}))
       ->capture_default_str();
   plan->add_option("--png", command.png,
-                   "Also draw the grid, the path, start (green), goal (red) and R*'s states "
-                   "(orange) to this PNG file");
+                   "Also draw the grid, the path (blue), start (green), goal (red) and R*'s "
+                   "states (orange) to this PNG file; with robot options also the footprint band "
+                   "(purple), the inflation cost (shaded towards it), the path before --smooth "
+                   "(teal, planned again without it) and rings on the cells asked for where the "
+                   "server planned between others");
   plan->footer(
       "Examples:\n"
       "  rstar-client plan --local --map ../shared/maps/movingai/street/Berlin_0_512.map \\\n"
@@ -113,10 +144,15 @@ int run_plan(const PlanCommand& command, Context& context) {
   query.record_states = local && !command.png.empty();  // the service does not send the states
   core::PlanResult result;
   RobotSummary summary;
-  if (robot) {
+  std::optional<RobotLayers> layers;  // what a robot's picture adds
+  if (local) {
+    core::Engine engine;
+    result = engine.plan(grid, query, make_budget(command.planner));
+  } else {
     const std::unique_ptr<client::Client> service = connect(command.connection, context.err);
     if (!service) return kExitUnavailable;
-    // A ROS map travels in OccupancyGrid row order with its placement (robot_options.hpp).
+    // With robot options a ROS map travels in OccupancyGrid row order with its placement
+    // (robot_options.hpp); `ros` is set only then.
     client::Request request =
         ros ? make_request(query, ros_grid_for_wire(grid, *ros), command.planner)
             : make_request(query, grid, command.planner);
@@ -125,58 +161,54 @@ int run_plan(const PlanCommand& command, Context& context) {
       request.query.goal = flip_row(query.goal, grid.height());
     }
     request.robot = robot_options;
-    client::Result reply =
-        service->plan(std::move(request), reply_wait(command.connection, command.planner));
-    context.log.debug("plan over DDS: {} from '{}', latency {} us, smoothing {} us",
-                      client::to_string(reply.status), reply.server_id, reply.latency.count(),
-                      reply.smoothing.count());
-    summary.start_used = ros ? flip_row(reply.start_used, grid.height()) : reply.start_used;
-    summary.goal_used = ros ? flip_row(reply.goal_used, grid.height()) : reply.goal_used;
-    summary.planned_length = reply.planned_length;
-    summary.smoothing_us = reply.smoothing.count();
-    summary.note = reply.note;
-    summary.smoothed = robot_options.smooth;
-    summary.poses = std::move(reply.poses);
-    const client::Status status = reply.status;
-    const std::string failure = failure_text(reply);
-    std::optional<core::PlanResult> planned = to_plan_result(std::move(reply));
-    if (!planned) {
-      context.err << "error: " << failure << '\n';
-      return exit_code_for(status);
+    // Kept for the picture of a robot's plan, which asks again without smoothing.
+    const std::optional<client::Request> sent =
+        robot && !command.png.empty() ? std::optional(request) : std::nullopt;
+    client::Result reply = ask(*service, std::move(request), command, context);
+    if (robot) {
+      summary.start_used = ros ? flip_row(reply.start_used, grid.height()) : reply.start_used;
+      summary.goal_used = ros ? flip_row(reply.goal_used, grid.height()) : reply.goal_used;
+      summary.planned_length = reply.planned_length;
+      summary.smoothing_us = reply.smoothing.count();
+      summary.note = reply.note;
+      summary.smoothed = robot_options.smooth;
+      summary.poses = std::move(reply.poses);
     }
-    result = std::move(*planned);
-    if (ros) {
-      for (core::Cell& c : result.path)
-        c = flip_row(c, grid.height());
+    if (const std::optional<int> code = take_plan(std::move(reply), context, result)) return *code;
+    if (sent) {
+      std::vector<core::Cell> unsmoothed;
+      if (robot_options.smooth && result.status == core::Status::ok) {
+        client::Request again = *sent;
+        again.robot.smooth = false;
+        client::Result plain = ask(*service, std::move(again), command, context);
+        if (plain.status == client::Status::ok) {
+          unsmoothed = std::move(plain.path);
+        } else {
+          context.log.warn("--png: planning again without --smooth: {}", failure_text(plain));
+        }
+      }
+      RobotPicture picture = robot_picture(*sent, result.path, unsmoothed, ros.has_value());
+      if (!picture.raw_path_problem.empty()) {
+        context.log.warn("--png: the plan before smoothing is not drawn: {}",
+                         picture.raw_path_problem);
+      }
+      layers = std::move(picture.layers);
     }
-    // What the path is checked against and printed with: the cells the server planned between.
-    // (The path starts at the requested start: a start led out of the footprint band keeps its
-    // exit in front of the plan.)
-    start = result.path.empty() ? summary.start_used : result.path.front();
-    goal = summary.goal_used;
-    if (command.robot.poses()) {
-      query.start = start;
-      query.goal = goal;
+    if (robot) {
+      if (ros) {
+        for (core::Cell& c : result.path)
+          c = flip_row(c, grid.height());
+      }
+      // What the path is checked against and printed with: the cells the server planned between.
+      // (The path starts at the requested start: a start led out of the footprint band keeps its
+      // exit in front of the plan.)
+      start = result.path.empty() ? summary.start_used : result.path.front();
+      goal = summary.goal_used;
+      if (command.robot.poses()) {
+        query.start = start;
+        query.goal = goal;
+      }
     }
-  } else if (local) {
-    core::Engine engine;
-    result = engine.plan(grid, query, make_budget(command.planner));
-  } else {
-    const std::unique_ptr<client::Client> service = connect(command.connection, context.err);
-    if (!service) return kExitUnavailable;
-    client::Result reply = service->plan(make_request(query, grid, command.planner),
-                                         reply_wait(command.connection, command.planner));
-    context.log.debug("plan over DDS: {} from '{}', latency {} us, transit {} us, queue wait {} us",
-                      client::to_string(reply.status), reply.server_id, reply.latency.count(),
-                      reply.transit.count(), reply.queue_wait.count());
-    const client::Status status = reply.status;
-    const std::string failure = failure_text(reply);
-    std::optional<core::PlanResult> planned = to_plan_result(std::move(reply));
-    if (!planned) {
-      context.err << "error: " << failure << '\n';
-      return exit_code_for(status);
-    }
-    result = std::move(*planned);
   }
   const std::string path_problem =
       result.status == core::Status::ok
@@ -193,7 +225,11 @@ int run_plan(const PlanCommand& command, Context& context) {
 
   if (!command.png.empty()) {
     try {
-      draw_plan(grid, start, goal, result).write_png(command.png);
+      // A robot's start is marked where the server planned from (the path may begin with the
+      // start's way out of the footprint band, from the cell asked for: layers' ring).
+      const core::Cell start_drawn = layers ? summary.start_used : start;
+      draw_plan(grid, start_drawn, goal, result, layers ? &*layers : nullptr)
+          .write_png(command.png);
     } catch (const std::exception& e) {
       throw InputError(e.what());
     }

@@ -5,6 +5,8 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -154,6 +156,15 @@ client::RobotOptions make_robot_options(const RobotCliOptions& options) {
   r.goal_tolerance = options.tolerance;
   r.smooth = options.smooth;
   return r;
+}
+
+FootprintCells footprint_cells(const client::RobotOptions& robot, double resolution) {
+  FootprintCells out;
+  if (!(resolution > 0)) return out;
+  out.radius = robot.robot_radius / resolution;
+  out.inflation = robot.inflation_radius / resolution;
+  out.scaling = robot.cost_scaling_factor * resolution;
+  return out;
 }
 
 std::optional<core::RosMapMetadata> ros_metadata(const std::string& map_file) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <stdexcept>
 
 #include "rstar/core/map_io.hpp"
@@ -26,6 +27,17 @@ std::string fixed(double v, int digits) {
 }
 
 }  // namespace
+
+double decimal_resolution(float resolution) {
+  if (!std::isfinite(resolution)) return static_cast<double>(resolution);
+  for (int digits = 1; digits <= 9; ++digits) {  // 9 significant digits round-trip any float
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.*g", digits, static_cast<double>(resolution));
+    const double value = std::strtod(buf, nullptr);
+    if (static_cast<float>(value) == resolution) return value;
+  }
+  return static_cast<double>(resolution);
+}
 
 MapFrame::MapFrame(Pose2D origin, double resolution, std::int32_t width, std::int32_t height,
                    RowOrder rows)

@@ -57,6 +57,12 @@ struct MapExtent {
   double max_y = 0;
 };
 
+/// A resolution sent as a float (nav_msgs/OccupancyGrid's) as the decimal it was written from: the
+/// shortest decimal that reads back as the same float (0.05f is 0.0500000007; a pose at 2.0 m
+/// would land one cell short of the 40th boundary by that error). The server reads the wire's
+/// resolution so, and a client that converts metres to cells as the server does uses the same.
+double decimal_resolution(float resolution);
+
 class MapFrame {
  public:
   /// Throws std::invalid_argument unless resolution is finite and > 0, the origin is finite and
