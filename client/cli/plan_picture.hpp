@@ -28,7 +28,8 @@ struct RobotPicture {
 /// - With smoothing, `reply_path` is the server's smoothed path and `unsmoothed_path` the path of
 ///   `sent` planned again without smoothing. That path is smoothed here as the server smooths
 ///   (server/src/robot.cpp: core::smooth_path on the inflated grid, the query's diagonal rule, the
-///   inflation cost layer unpadded, the other options at their defaults). It becomes
+///   plan's cost layer: the inflation's, raised to the values' in costmap mode; the other
+///   options at their defaults). It becomes
 ///   layers.raw_path only when the result is `reply_path` cell for cell: then it is the plan the
 ///   server smoothed. Otherwise raw_path_problem says so (the second request planned otherwise:
 ///   by a server of another version, say), and only the smoothed path is drawn.

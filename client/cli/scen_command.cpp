@@ -133,6 +133,11 @@ int run_scen(const ScenCommand& command, Context& context) {
         "--radius, --inflation and --tolerance are in metres and need a map with a "
         "resolution; a Moving AI map has none (use plan with a ROS map_server .yaml)");
   }
+  if (command.robot.costmap) {
+    throw InputError(
+        "--costmap costs the levels between free and occupied; a Moving AI map has none (use plan "
+        "with a scale or raw ROS map_server .yaml)");
+  }
   (void)make_robot_options(command.robot);  // fails before the first row
   const std::string scen_file = command.scen.empty() ? command.map + ".scen" : command.scen;
   const core::Grid grid = load_grid(command.map);

@@ -619,6 +619,17 @@ RosOccupancy parse_ros_occupancy(const RosMapMetadata& metadata, std::string_vie
   RosOccupancy map;
   map.metadata = metadata;
   const std::string source = metadata.image.string();
+  // Metadata a caller built by hand is held to what parse_ros_map_yaml checks.
+  if (metadata.mode != "trinary" && metadata.mode != "scale" && metadata.mode != "raw") {
+    fail(source, "unknown mode \"" + metadata.mode + "\" (map_server knows trinary, scale, raw)");
+  }
+  if (!(metadata.free_thresh >= 0 && metadata.occupied_thresh <= 1 &&
+        metadata.free_thresh <= metadata.occupied_thresh) ||
+      (metadata.mode == "scale" && !(metadata.free_thresh < metadata.occupied_thresh))) {
+    fail(source, "thresholds free " + std::to_string(metadata.free_thresh) + ", occupied " +
+                     std::to_string(metadata.occupied_thresh) +
+                     ": need 0 <= free <= occupied <= 1, free < occupied in scale mode");
+  }
   const PgmImage image = parse_pgm(pgm, source);
   map.width = image.width;
   map.height = image.height;

@@ -218,7 +218,16 @@ RobotPlan plan_for_robot(core::Engine& engine, const std::shared_ptr<const core:
     if (frame) out.poses = smoothed_poses(*frame, smoothed, goal_yaw);
     out.result.telemetry.length = smoothed.length;
     out.result.path = std::move(smoothed.dense);
-    out.result.telemetry.cost = core::cost_of_path(query, out.result.path);  // the path sent
+    // The cost of what the robot drives, the waypoints' segments: the straight cost per cell of
+    // length plus the cell costs' line integral at the plan's penalty (the continuous form of a
+    // search's move cost). The dense path's cells would price a staircase (its steps are straight
+    // but where a segment runs through a corner), dearer than the plan it shortens.
+    const double per_cell = query.costs.to_units(query.costs.straight);
+    out.result.telemetry.cost =
+        per_cell * (smoothed.length + (costs != nullptr && !costs->empty()
+                                           ? query.cost_penalty * smoothed.cost /
+                                                 static_cast<double>(core::CellCosts::kMaxCost)
+                                           : 0.0));
     return out;
   }
   finish(out);

@@ -47,9 +47,10 @@ wire::Checked<PlanningGrid> planning_grid(const std::shared_ptr<const core::Grid
 /// A plan with the reply's robot members.
 struct RobotPlan {
   /// The whole path (a start's exit, the plan, smoothed when asked) and its telemetry:
-  /// telemetry.length is the smoothed length when smoothed, telemetry.cost the cost of the path
-  /// sent (core::cost_of_path: the exit and the dense smoothed path included), time_us planning
-  /// only (every goal candidate tried).
+  /// telemetry.length is the smoothed length when smoothed; telemetry.cost the cost of the path
+  /// with a start's exit (core::cost_of_path), and when smoothed the cost of the waypoints'
+  /// segments (straight cost × length + penalty × the cell costs' line integral / 252); time_us
+  /// planning only (every goal candidate tried).
   core::PlanResult result;
   std::vector<core::Pose2D> poses;  ///< empty unless ok and the grid has a resolution
   core::Cell start_used;

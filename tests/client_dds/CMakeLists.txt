@@ -1,6 +1,6 @@
 # rstar::client and rstar-client's DDS path against an in-process rstar::server, on real Cyclone DDS
 # over loopback (CYCLONEDDS_URI is set by rstar_add_test); each test uses its own domain id
-# (test_client 60..74, test_cli_dds 84, 200..208 and 216, the consumer 219) and a partition unique
+# (test_client 60..74, test_cli_dds 84 and 200..210, the consumer 219) and a partition unique
 # to its process.
 rstar_add_test(client_dds_test test_client.cpp ../wire/tsan_suppressions.cpp
   LIBS rstar::client rstar::server Threads::Threads)

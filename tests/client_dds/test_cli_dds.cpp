@@ -355,6 +355,10 @@ TEST_F(CliDds, PlanTakesRobotOptionsOnARosMapAndPrintsThePoses) {
   }
   r = run(with({"scen", "--map", map_, "--tolerance", "1"}, service(kRobotDomain, partition)));
   EXPECT_EQ(r.code, kExitUsage) << r.err;
+  // A Moving AI map has nothing for --costmap to cost: refused rather than a no-op.
+  r = run(with({"scen", "--map", map_, "--costmap"}, service(kRobotDomain, partition)));
+  EXPECT_EQ(r.code, kExitUsage) << r.err;
+  EXPECT_NE(r.err.find("a Moving AI map has none"), std::string::npos) << r.err;
 
   // Metric options need a map with a resolution: a Moving AI map has none.
   r = run(with({"plan", "--map", map_, "--start", cell(task_.start), "--goal", cell(task_.goal),

@@ -592,6 +592,16 @@ TEST(RosMapModes, ReadFromYamlMetadataOrBytesAlike) {
   EXPECT_EQ(from_bytes.height, 2);
   EXPECT_THAT([&] { read_ros_occupancy(dir.write("none.yaml", ros_yaml("nowhere.pgm", 0))); },
               ThrowsMessage<MapFormatError>(HasSubstr("nowhere.pgm' not found")));
+  // Metadata built by hand is held to the YAML's rules: no division by an empty scale band, no
+  // unknown mode read as trinary.
+  RosMapMetadata bad = from_yaml.metadata;
+  bad.free_thresh = bad.occupied_thresh;
+  EXPECT_THAT([&] { parse_ros_occupancy(bad, image); },
+              ThrowsMessage<MapFormatError>(HasSubstr("free < occupied in scale mode")));
+  bad = from_yaml.metadata;
+  bad.mode = "Scale";
+  EXPECT_THAT([&] { parse_ros_occupancy(bad, image); },
+              ThrowsMessage<MapFormatError>(HasSubstr("unknown mode")));
 }
 
 void expect_ros_error(const TempDir& dir, const std::string& yaml, const std::string& fact) {

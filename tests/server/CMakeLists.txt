@@ -6,7 +6,7 @@ rstar_add_test(server_units_test test_units.cpp
 rstar_add_test(server_test test_server.cpp ../wire/tsan_suppressions.cpp
   LIBS rstar::server rstar::wire GTest::gmock Threads::Threads)
 # Robot-ready requests (issue 16) over DDS and in-process through the server's robot part
-# (domains 76..83).
+# (domains 76..83, 85..88).
 rstar_add_test(server_robot_test test_robot.cpp ../wire/tsan_suppressions.cpp
   LIBS rstar_server_internal GTest::gmock Threads::Threads)
 rstar_add_test(server_binary_test test_binary.cpp ../wire/tsan_suppressions.cpp

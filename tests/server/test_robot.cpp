@@ -4,12 +4,13 @@
 // with only today's members, and the same plan in-process (core::Engine + the server's robot
 // part) and over DDS. Expected cells and poses are computed here by hand from the frame's
 // definition (nav_msgs/OccupancyGrid), not with core::MapFrame; paths are checked by a checker
-// of this file's own. Each test has its own domain (76..83).
+// of this file's own. Each test has its own domain (76..83, 85..88).
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <optional>
@@ -31,7 +32,7 @@ using test::TestClient;
 using ::testing::HasSubstr;
 using wire::StatusCode;
 
-constexpr std::uint32_t kDomain = 76;  // test_robot uses 76..83
+constexpr std::uint32_t kDomain = 76;  // test_robot uses 76..83, 85..88
 
 /// A server and a client that has matched it.
 struct Harness {
@@ -271,13 +272,11 @@ TEST(RobotDds, SmoothingGivesAValidShorterDensePathAndReportsItsTime) {
   EXPECT_LT(reply->telemetry.length, reply->planned_length);  // a 301² rect bed has corners
   EXPECT_GT(reply->smoothing_us, 0);
   EXPECT_EQ(reply->poses.size(), reply->path.size());
-  // telemetry.cost is the cost of the path sent (the dense smoothed one), 10 / 14 per move.
-  double cost = 0;
-  for (std::size_t i = 1; i < reply->path.size(); ++i)
-    cost += reply->path[i].x != reply->path[i - 1].x && reply->path[i].y != reply->path[i - 1].y
-                ? 14
-                : 10;
-  EXPECT_EQ(reply->telemetry.cost, cost);
+  // telemetry.cost is the cost of what the robot drives, the smoothed segments: 10 per cell of
+  // length without cell costs, no more than the plan's 10 / 14 moves would cost at 10 √2 a
+  // diagonal.
+  EXPECT_NEAR(reply->telemetry.cost, 10 * reply->telemetry.length, 1e-9);
+  EXPECT_LE(reply->telemetry.cost, 10 * reply->planned_length + 1e-9);
 
   // The same request in-process: core::Engine and the server's robot part give the same path.
   const auto job = wire::to_job(msg);
@@ -569,8 +568,9 @@ TEST(RobotDds, CostmapModeTakesTheValuesBetweenFreeAndOccupiedAsCosts) {
 
 // A costmap held by reference keeps its values' costs with it (test_units counts their bytes)
 // and plans as the same costmap inline; with an inflation cost as well, the inflation's layer is
-// raised to the values' costs and kept in the footprint cache like any other footprint: built
-// once, then reused. (Domain 88.)
+// raised to the values' costs (the reply's cost is its path's under that layer, built here) and
+// kept in the footprint cache like any other footprint: built once, then reused; the same
+// inflation without costmap mode is another entry. (Domain 88.)
 TEST(RobotDds, AHeldCostmapPlansAsInlineAndItsCombinedLayerIsKept) {
   Harness h(kDomain + 12);
   ASSERT_TRUE(h.connected);
@@ -600,6 +600,7 @@ TEST(RobotDds, AHeldCostmapPlansAsInlineAndItsCombinedLayerIsKept) {
   held_msg.inflation_radius = 0.3;
   held_msg.cost_scaling_factor = 5;
   std::vector<core::Cell> first;
+  double held_cost = 0;
   for (int i = 0; i < 2; ++i) {
     const auto reply = h.plan(held_msg);
     ASSERT_TRUE(reply);
@@ -609,12 +610,42 @@ TEST(RobotDds, AHeldCostmapPlansAsInlineAndItsCombinedLayerIsKept) {
       if (c.x >= 6 && c.x <= 23) {
         EXPECT_EQ(value_at(map.grid, c), 0) << c.x << "," << c.y;
       }
-    if (i == 0) first = reply->path;
+    if (i == 0) {
+      first = reply->path;
+      held_cost = reply->telemetry.cost;
+    }
     EXPECT_EQ(reply->path, first);
   }
-  const ServerCounters c = h.server.counters();
+  ServerCounters c = h.server.counters();
   EXPECT_EQ(c.footprints_built, 1u);
   EXPECT_EQ(c.footprints_reused, 1u);
+  // The reply's cost is its path's under the combined layer built here from core's builders (the
+  // inflation's, 0.3 m and 5 per metre at 0.1 m per cell, raised to the values'), and neither
+  // layer's alone: the server combined both.
+  const auto mud_job = wire::to_job(inline_msg);
+  ASSERT_TRUE(mud_job) << mud_job.problem().message;
+  constexpr double kMudRes = 0.1;  // mud_grid's, as the server reads the float
+  core::CellCosts combined = core::inflation_costs(*mud_job->grid, 0, 0.3 / kMudRes, 5 * kMudRes);
+  combined.raise_to(*mud_job->occupancy_costs);
+  core::Query priced = mud_job->query;
+  priced.cell_costs = &combined;
+  EXPECT_NEAR(core::cost_of_path(priced, first), held_cost, 1e-9);
+  // Not the values' layer alone (the clean rows by the wall cost the inflation's there); nor the
+  // inflation's alone, which leaves the middle row 4 free of cost, through the mud: the path
+  // keeps off the mud (above).
+  priced.cell_costs = mud_job->occupancy_costs.get();
+  EXPECT_NE(core::cost_of_path(priced, first), held_cost);
+
+  // The same inflation without costmap mode is another footprint (the key holds the mode): built
+  // afresh, and its path crosses the mud.
+  held_msg.costmap = false;
+  const auto plain = h.plan(held_msg);
+  ASSERT_TRUE(plain);
+  ASSERT_EQ(plain->status, StatusCode::ok) << plain->message;
+  c = h.server.counters();
+  EXPECT_EQ(c.footprints_built, 2u);
+  EXPECT_TRUE(std::any_of(plain->path.begin(), plain->path.end(),
+                          [&](core::Cell p) { return value_at(map.grid, p) == 50; }));
 }
 
 }  // namespace

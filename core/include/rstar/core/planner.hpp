@@ -117,7 +117,7 @@ double path_length(const std::vector<Cell>& path);
 /// (Query::cell_costs, cost_penalty), as the searches price their moves: what telemetry.cost
 /// says of a path they return, for a path changed after the search (a start's exit, smoothing's
 /// dense path). Consecutive cells must be 8-adjacent; throws std::invalid_argument otherwise,
-/// std::out_of_range for a cell outside the cost layer.
+/// std::out_of_range for a cell entered (any but the first) outside the cost layer.
 double cost_of_path(const Query& query, const std::vector<Cell>& path);
 /// Empty when the path is a valid 8-connected path from start to goal over free cells that obeys
 /// the diagonal rule; otherwise why not.
